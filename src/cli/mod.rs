@@ -1,0 +1,96 @@
+//! The `riedel` command line. One file per subcommand; this is the only layer that touches paths.
+
+use std::io::IsTerminal;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub mod fit;
+pub mod invert;
+pub mod report;
+pub mod sim;
+pub mod thickness;
+
+/// Brittle-layer thickness from en-echelon (Riedel) fractures.
+#[derive(Debug, Parser)]
+#[command(name = "riedel", version, about, long_about = None)]
+pub struct Cli {
+    /// Suppress progress bars and informational messages.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Refit Equation 8 to datasets, with a bootstrap.
+    Fit(fit::FitArgs),
+    /// The main job: refit, invert, and write every report under reports/.
+    Report(report::ReportArgs),
+    /// Thickness from one spacing and twist angle (or ranges).
+    Thickness(thickness::ThicknessArgs),
+    /// Thickness of every system of a catalogue, interval and Monte-Carlo band.
+    Invert(invert::InvertArgs),
+    /// Run a DEM experiment described by a TOML file.
+    Sim(sim::SimArgs),
+}
+
+/// Options shared by every subcommand.
+#[derive(Debug, Clone, Copy)]
+pub struct Global {
+    /// No progress bars, no informational messages.
+    pub quiet: bool,
+}
+
+impl Global {
+    /// Whether to draw progress bars: not quiet and stderr is a terminal.
+    pub fn progress(&self) -> bool {
+        !self.quiet && std::io::stderr().is_terminal()
+    }
+
+    /// Print an informational line on stderr unless quiet.
+    pub fn info(&self, msg: impl AsRef<str>) {
+        if !self.quiet {
+            eprintln!("{}", msg.as_ref());
+        }
+    }
+}
+
+/// Parse the command line, run, print errors as `error: …`; exit 0 on success, 1 on error,
+/// 2 on a usage error.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let g = Global { quiet: cli.quiet };
+    let res = match cli.command {
+        Command::Fit(a) => fit::run(a, g),
+        Command::Report(a) => report::run(a, g),
+        Command::Thickness(a) => thickness::run(a, g),
+        Command::Invert(a) => invert::run(a, g),
+        Command::Sim(a) => sim::run(a, g),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if is_broken_pipe(&e) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("riedel: error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}

@@ -1,0 +1,1 @@
+//! The tidy dataset of en-echelon measurements.

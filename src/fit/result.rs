@@ -1,0 +1,147 @@
+//! Serde types of a fit and its bootstrap: what `riedel fit` writes as JSON and what the
+//! inversion reads back.
+
+use serde::{Deserialize, Serialize};
+
+use crate::law::ArctanLaw;
+
+/// One value per parameter of Equation 8.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct PerParam<T> {
+    /// For `a`.
+    pub a: T,
+    /// For `b`.
+    pub b: T,
+    /// For `c`.
+    pub c: T,
+    /// For `d`.
+    pub d: T,
+}
+
+impl<T: Copy> PerParam<T> {
+    /// From `[a, b, c, d]`.
+    pub fn from_array(v: [T; 4]) -> Self {
+        Self { a: v[0], b: v[1], c: v[2], d: v[3] }
+    }
+    /// As `[a, b, c, d]`.
+    pub fn to_array(&self) -> [T; 4] {
+        [self.a, self.b, self.c, self.d]
+    }
+}
+
+/// Resampling scheme of the bootstrap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Resampling {
+    /// Draw data points with replacement (robust to a wrong error model).
+    #[default]
+    Case,
+    /// Keep the ω values, add resampled residuals of the main fit to its fitted curve.
+    Residual,
+}
+
+/// One bootstrap replicate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Replicate {
+    /// Replicate index; its generator is seeded from (seed, index).
+    pub index: usize,
+    /// Fitted parameters of this replicate.
+    pub params: ArctanLaw,
+    /// Whether the solver met its convergence criterion.
+    pub converged: bool,
+    /// Whether a parameter ran off to the edge (|b| or |a| beyond the sanity limits, or onto a bound),
+    /// i.e. the arctan degenerated into a step; see [`crate::fit::EDGE_B`].
+    pub at_edge: bool,
+    /// Residual sum of squares of this replicate on its own resample [1].
+    pub rss: f64,
+    /// Solver iterations.
+    pub iterations: u64,
+}
+
+/// A point of the curve band on the ω grid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BandPoint {
+    /// Twist angle [deg].
+    pub omega_deg: f64,
+    /// S/T of the main fit [1].
+    pub fit: f64,
+    /// 2.5 % quantile of S/T over converged replicates [1].
+    pub lo: f64,
+    /// Median [1].
+    pub median: f64,
+    /// 97.5 % quantile [1].
+    pub hi: f64,
+    /// 2.5 % quantile of the prediction band (curve + resampled residual noise) [1].
+    pub pred_lo: f64,
+    /// 97.5 % quantile of the prediction band [1].
+    pub pred_hi: f64,
+}
+
+/// Summary of a bootstrap.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Bootstrap {
+    /// Number of replicates drawn.
+    pub replicates: usize,
+    /// Replicates whose solver did not converge (kept in `samples`, excluded from the CIs).
+    pub failed: usize,
+    /// Converged replicates with a parameter at the edge (kept in the CIs, reported).
+    pub at_edge: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Resampling scheme.
+    pub method: Resampling,
+    /// Percentile 95 % intervals `[lo, hi]` of each parameter over the converged replicates.
+    pub ci95: PerParam<[f64; 2]>,
+    /// 95 % band of the curve on a grid of ω.
+    pub band: Vec<BandPoint>,
+    /// Every replicate, failed ones included.
+    pub samples: Vec<Replicate>,
+}
+
+/// Result of a fit of Equation 8 (the JSON `riedel fit` writes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitResult {
+    /// Best-fit parameters.
+    pub params: ArctanLaw,
+    /// Standard errors from the covariance σ²·(JᵀWJ)⁻¹; `null` for fixed parameters or a singular matrix.
+    pub stderr: PerParam<Option<f64>>,
+    /// Which parameters were free.
+    pub free: PerParam<bool>,
+    /// Residual sum of squares (weighted if weights were used) [1].
+    pub rss: f64,
+    /// Root mean square of the residuals [1].
+    pub rmse: f64,
+    /// Coefficient of determination.
+    pub r2: f64,
+    /// Number of data points.
+    pub n_points: usize,
+    /// Whether the solver met its convergence criterion.
+    pub converged: bool,
+    /// Solver iterations.
+    pub iterations: u64,
+    /// Solver's termination reason, in words.
+    pub termination: String,
+    /// Whether the residuals were weighted by 1/sd².
+    pub weighted: bool,
+    /// The dataset files or names that were fitted.
+    pub datasets: Vec<String>,
+    /// Plain-language warnings (ill-constrained law, replicates at the edge, ...).
+    pub warnings: Vec<String>,
+    /// The bootstrap, when one was run.
+    pub bootstrap: Option<Bootstrap>,
+}
+
+impl FitResult {
+    /// Parse a fit JSON as written by `riedel fit`.
+    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+
+    /// The parameter sets of the converged bootstrap replicates (empty without a bootstrap).
+    pub fn ensemble(&self) -> Vec<ArctanLaw> {
+        self.bootstrap
+            .as_ref()
+            .map(|b| b.samples.iter().filter(|r| r.converged).map(|r| r.params).collect())
+            .unwrap_or_default()
+    }
+}

@@ -1,0 +1,1 @@
+//! CSV tables and SVG figures (plotters, rendered into strings).
