@@ -1,1 +1,3 @@
 //! CSV tables and SVG figures (plotters, rendered into strings).
+
+pub mod thickness;
