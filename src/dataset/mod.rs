@@ -1,1 +1,255 @@
-//! The tidy dataset of en-echelon measurements.
+//! The tidy dataset of en-echelon measurements: one row per (ω, S/T) point with its source,
+//! material, method and loading mode.
+//!
+//! # Schema (CSV columns; names carry their unit)
+//! | column | type | required | meaning |
+//! |---|---|---|---|
+//! | `id` | text | no | label of the point (e.g. the paper's test ID) |
+//! | `source` | text | yes | citation key (e.g. `donze2021_table2`) |
+//! | `material` | enum | yes | `dem`, `clay`, `sand`, `walnut`, `gypsum`, `plexiglas`, `other` |
+//! | `method` | enum | yes | `table`, `digitised`, `simulated`, `synthetic` |
+//! | `mode` | enum | yes | `pss`, `transtension`, `transpression` |
+//! | `mode_angle_deg` | number | no | divergence/convergence angle θ [deg], in [0, 90); empty means 0, allowed only for `pss` |
+//! | `thickness` | number | with `spacing` | layer thickness T, in `length_unit` |
+//! | `spacing` | number | with `thickness` | fracture spacing S, in `length_unit` |
+//! | `length_unit` | text | with `spacing` | unit of `thickness` and `spacing` (`m`, `km`, `mm`, `T_ref`, …) |
+//! | `s_over_t` | number | unless `spacing`/`thickness` | S/T [1] |
+//! | `omega_deg` | number | yes | twist angle ω [deg], in (0, 90) |
+//! | `omega_sd_deg` | number | no | standard deviation of ω [deg], > 0 |
+//! | `s_over_t_sd` | number | no | standard deviation of S/T [1], > 0 |
+//! | `note` | text | no | free text |
+//!
+//! Each row needs either `s_over_t` or both `spacing` and `thickness` (with `length_unit`); when
+//! both are present they must agree to 0.1 %.
+
+mod digitizer;
+mod load;
+
+pub use digitizer::{DigitizerAxes, DigitizerSeries, DigitizerSidecar, parse_digitizer};
+pub use load::{parse_csv, records_to_csv};
+
+use serde::{Deserialize, Serialize};
+
+/// Material of the experiment that produced a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "lowercase")]
+pub enum Material {
+    /// Discrete element model.
+    Dem,
+    /// Wet clay.
+    Clay,
+    /// Dry sand.
+    Sand,
+    /// Crushed walnut shells.
+    Walnut,
+    /// Gypsum.
+    Gypsum,
+    /// Plexiglas (PMMA).
+    Plexiglas,
+    /// Anything else (say what in `note`).
+    Other,
+}
+
+/// How a point was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Read from a published table.
+    Table,
+    /// Digitised from a published figure.
+    Digitised,
+    /// Produced by this toolkit's DEM.
+    Simulated,
+    /// Made up for a test; never part of a scientific fit.
+    Synthetic,
+}
+
+/// Loading mode of the strike-slip system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Pure strike-slip.
+    Pss,
+    /// Transtension (divergent).
+    Transtension,
+    /// Transpression (convergent).
+    Transpression,
+}
+
+macro_rules! text_enum {
+    ($t:ty { $($v:ident = $s:literal),* $(,)? }) => {
+        impl $t {
+            /// Every allowed spelling, in schema order.
+            pub const NAMES: &'static [&'static str] = &[$($s),*];
+            /// The CSV spelling.
+            pub fn as_str(&self) -> &'static str {
+                match self { $(Self::$v => $s),* }
+            }
+            /// Parse the CSV spelling (case-insensitive).
+            pub fn parse(s: &str) -> Option<Self> {
+                let l = s.trim().to_ascii_lowercase();
+                match l.as_str() { $($s => Some(Self::$v),)* _ => None }
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+text_enum!(Material { Dem = "dem", Clay = "clay", Sand = "sand", Walnut = "walnut", Gypsum = "gypsum", Plexiglas = "plexiglas", Other = "other" });
+text_enum!(Method { Table = "table", Digitised = "digitised", Simulated = "simulated", Synthetic = "synthetic" });
+text_enum!(Mode { Pss = "pss", Transtension = "transtension", Transpression = "transpression" });
+
+/// One validated measurement. Angles in radians.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// Label of the point (may be empty).
+    pub id: String,
+    /// Citation key.
+    pub source: String,
+    /// Material.
+    pub material: Material,
+    /// How it was obtained.
+    pub method: Method,
+    /// Loading mode.
+    pub mode: Mode,
+    /// Divergence/convergence angle θ [rad].
+    pub mode_angle: f64,
+    /// Thickness T in `length_unit`, when given.
+    pub thickness: Option<f64>,
+    /// Spacing S in `length_unit`, when given.
+    pub spacing: Option<f64>,
+    /// Unit of `thickness` and `spacing`.
+    pub length_unit: Option<String>,
+    /// S/T [1] (given, or spacing / thickness).
+    pub s_over_t: f64,
+    /// Twist angle ω [rad].
+    pub omega: f64,
+    /// Standard deviation of ω [rad].
+    pub omega_sd: Option<f64>,
+    /// Standard deviation of S/T [1].
+    pub s_over_t_sd: Option<f64>,
+    /// Free text.
+    pub note: String,
+}
+
+/// A set of records with the names of the files (or origins) they came from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EchelonSet {
+    /// The records, in file order.
+    pub records: Vec<Record>,
+    /// Origins (file names) in load order.
+    pub origins: Vec<String>,
+}
+
+impl EchelonSet {
+    /// Append another set.
+    pub fn extend(&mut self, other: EchelonSet) {
+        self.records.extend(other.records);
+        self.origins.extend(other.origins);
+    }
+
+    /// Number of records.
+    pub fn len(&self) -> usize {
+        self.records.len()
+    }
+
+    /// Whether there are no records.
+    pub fn is_empty(&self) -> bool {
+        self.records.is_empty()
+    }
+
+    /// ω [rad] of every record.
+    pub fn omegas(&self) -> Vec<f64> {
+        self.records.iter().map(|r| r.omega).collect()
+    }
+
+    /// S/T [1] of every record.
+    pub fn ratios(&self) -> Vec<f64> {
+        self.records.iter().map(|r| r.s_over_t).collect()
+    }
+
+    /// A polars DataFrame of the set under the tidy schema (angles in degrees).
+    pub fn to_dataframe(&self) -> polars::prelude::PolarsResult<polars::prelude::DataFrame> {
+        use polars::prelude::*;
+        let r = &self.records;
+        let s = |f: &dyn Fn(&Record) -> String| r.iter().map(f).collect::<Vec<_>>();
+        let o = |f: &dyn Fn(&Record) -> Option<f64>| r.iter().map(f).collect::<Vec<_>>();
+        DataFrame::new_infer_height(vec![
+            Column::new("id".into(), s(&|x| x.id.clone())),
+            Column::new("source".into(), s(&|x| x.source.clone())),
+            Column::new("material".into(), s(&|x| x.material.to_string())),
+            Column::new("method".into(), s(&|x| x.method.to_string())),
+            Column::new("mode".into(), s(&|x| x.mode.to_string())),
+            Column::new("mode_angle_deg".into(), o(&|x| Some(x.mode_angle.to_degrees()))),
+            Column::new("s_over_t".into(), o(&|x| Some(x.s_over_t))),
+            Column::new("omega_deg".into(), o(&|x| Some(x.omega.to_degrees()))),
+            Column::new("omega_sd_deg".into(), o(&|x| x.omega_sd.map(f64::to_degrees))),
+            Column::new("s_over_t_sd".into(), o(&|x| x.s_over_t_sd)),
+        ])
+    }
+}
+
+/// Errors of the dataset layer; each names the origin (file), the line, the column and the value.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum DatasetError {
+    /// The file has no data rows.
+    #[error("{origin}: the file has no data rows")]
+    Empty {
+        /// File name.
+        origin: String,
+    },
+    /// A required column is absent.
+    #[error("{origin}: missing column `{column}` ({why})")]
+    MissingColumn {
+        /// File name.
+        origin: String,
+        /// Column name.
+        column: String,
+        /// What needs it.
+        why: String,
+    },
+    /// The header names a column the schema does not have.
+    #[error("{origin}: unknown column `{column}`; the schema has {known}")]
+    UnknownColumn {
+        /// File name.
+        origin: String,
+        /// Column name.
+        column: String,
+        /// The schema's columns.
+        known: String,
+    },
+    /// A cell holds an invalid value.
+    #[error("{origin} line {line}, column `{column}`: value `{value}` {reason}")]
+    BadValue {
+        /// File name.
+        origin: String,
+        /// 1-based line in the file (the header is line 1).
+        line: usize,
+        /// Column name.
+        column: String,
+        /// The raw cell.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The CSV itself could not be read.
+    #[error("{origin}: cannot read CSV: {message}")]
+    Csv {
+        /// File name.
+        origin: String,
+        /// The reader's message.
+        message: String,
+    },
+    /// The digitiser sidecar is invalid.
+    #[error("{origin}: {message}")]
+    Sidecar {
+        /// File name.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+}

@@ -1,8 +1,333 @@
-//! Refit of Equation 8 by nonlinear least squares (argmin), and its bootstrap.
+//! Refit of Equation 8 by nonlinear least squares (argmin's Gauss–Newton with a backtracking
+//! line search and the analytic Jacobian), and its seeded parallel bootstrap.
+//!
+//! # Method
+//! ```text
+//! minimise  Σ_i w_i·(f(ω_i; a, b, c, d) − (S/T)_i)²     over the free parameters
+//! w_i = 1                                               unweighted (default)
+//! w_i = 1 / (sd(S/T)_i² + (f'(ω_i)·sd(ω)_i)²)           weighted ("effective variance", slope at the start)
+//! stderr = √diag(σ²·(JᵀWJ)⁻¹),  σ² = RSS/(n − k)
+//! ```
+//! Plain Gauss–Newton (step 1) fails on this law with a singular normal matrix as soon as the
+//! arctan steepens; the line search keeps every step a descent. Bounds are enforced by a smooth
+//! tanh transform of the bounded parameters.
 
+mod bootstrap;
+mod problem;
 mod result;
 
+pub use bootstrap::{BootstrapOptions, bootstrap, bootstrap_warnings, omega_grid_deg, quantile_sorted};
+pub use problem::{LawProblem, Parametrisation};
 pub use result::{BandPoint, Bootstrap, FitResult, PerParam, Replicate, Resampling};
+
+use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
+use argmin::solver::gaussnewton::GaussNewtonLS;
+use argmin::solver::linesearch::BacktrackingLineSearch;
+use argmin::solver::linesearch::condition::ArmijoCondition;
+
+use crate::dataset::EchelonSet;
+use crate::law::{ArctanLaw, PARAM_NAMES};
 
 /// |b| beyond which a replicate is flagged "at the edge": the arctan has become a step [1/rad].
 pub const EDGE_B: f64 = 1.0e3;
+
+/// Errors of the fit.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum FitError {
+    /// Fewer points than free parameters.
+    #[error("{n} data points cannot constrain {k} free parameters")]
+    TooFewPoints {
+        /// Points.
+        n: usize,
+        /// Free parameters.
+        k: usize,
+    },
+    /// No parameter is free.
+    #[error("no free parameter: choose at least one of a, b, c, d")]
+    NothingFree,
+    /// Input arrays of different lengths or non-finite values.
+    #[error("invalid input: {0}")]
+    Input(String),
+    /// A bound is empty or does not contain the start.
+    #[error("bound of `{name}` ({lo}, {hi}) is invalid: need lo < start = {start} < hi")]
+    BadBound {
+        /// Parameter.
+        name: &'static str,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+        /// Start value.
+        start: f64,
+    },
+    /// Weighting was requested but a point has no standard deviation.
+    #[error("weighted fit needs `s_over_t_sd` or `omega_sd_deg` on every point; record {index} ({id}) has neither")]
+    MissingSd {
+        /// 0-based record index.
+        index: usize,
+        /// The record's id.
+        id: String,
+    },
+    /// The solver failed (e.g. a singular normal matrix).
+    #[error("solver failed: {0}")]
+    Solver(String),
+}
+
+/// Settings of a fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// Start (and values of fixed parameters). Default: the published constants.
+    pub start: ArctanLaw,
+    /// Free flags for (a, b, c, d). Default: all free.
+    pub free: [bool; 4],
+    /// Optional (lo, hi) bounds.
+    pub bounds: [Option<(f64, f64)>; 4],
+    /// Weight by the sd columns.
+    pub weighted: bool,
+    /// Iteration cap.
+    pub max_iters: u64,
+    /// Convergence tolerance on the change of ‖r‖ between iterations [1].
+    pub tol: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            start: ArctanLaw::PUBLISHED,
+            free: [true; 4],
+            bounds: [None; 4],
+            weighted: false,
+            max_iters: 200,
+            tol: 1e-10,
+        }
+    }
+}
+
+impl FitOptions {
+    /// Check the options against themselves (bounds contain the start, something is free).
+    pub fn validate(&self) -> Result<(), FitError> {
+        if !self.free.iter().any(|&f| f) {
+            return Err(FitError::NothingFree);
+        }
+        let s = self.start.to_array();
+        for k in 0..4 {
+            if let Some((lo, hi)) = self.bounds[k] {
+                if !(lo < s[k] && s[k] < hi) || !lo.is_finite() || !hi.is_finite() {
+                    return Err(FitError::BadBound { name: PARAM_NAMES[k], lo, hi, start: s[k] });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn parametrisation(&self, start: ArctanLaw) -> Parametrisation {
+        Parametrisation { free: self.free, base: start.to_array(), bounds: self.bounds }
+    }
+}
+
+/// Outcome of one solver run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solution {
+    /// Best parameters.
+    pub params: ArctanLaw,
+    /// Weighted residual sum of squares [1].
+    pub rss: f64,
+    /// Whether the convergence criterion was met.
+    pub converged: bool,
+    /// Iterations.
+    pub iterations: u64,
+    /// Termination reason, in words.
+    pub termination: &'static str,
+}
+
+/// Fit the law to points (`omega` [rad], `y` = S/T) with optional √weights, starting from `start`.
+pub fn solve(omega: &[f64], y: &[f64], sqrt_w: &[f64], opts: &FitOptions, start: ArctanLaw) -> Result<Solution, FitError> {
+    let k = opts.free.iter().filter(|&&f| f).count();
+    if k == 0 {
+        return Err(FitError::NothingFree);
+    }
+    if omega.len() != y.len() || (!sqrt_w.is_empty() && sqrt_w.len() != y.len()) {
+        return Err(FitError::Input("omega, S/T and weights differ in length".into()));
+    }
+    if omega.len() < k {
+        return Err(FitError::TooFewPoints { n: omega.len(), k });
+    }
+    let param = opts.parametrisation(start);
+    let problem = LawProblem { omega, y, sqrt_w, param };
+    let q0 = param.to_internal(start.to_array());
+    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"));
+    let solver = GaussNewtonLS::new(ls).with_tolerance(opts.tol).map_err(|e| FitError::Solver(e.to_string()))?;
+    let res = Executor::new(problem.clone(), solver)
+        .configure(|s| s.param(q0).max_iters(opts.max_iters))
+        .ctrlc(false)
+        .timer(false)
+        .run()
+        .map_err(|e| FitError::Solver(e.to_string()))?;
+    let state = res.state();
+    let q = state.get_best_param().ok_or_else(|| FitError::Solver("no parameter returned".into()))?;
+    let (p, _) = param.to_params(q);
+    let r = problem.residuals(p);
+    let rss = r.norm_squared();
+    let (converged, termination) = match state.get_termination_status() {
+        TerminationStatus::Terminated(TerminationReason::SolverConverged) => (true, "converged"),
+        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => (false, "maximum iterations reached"),
+        TerminationStatus::Terminated(_) => (false, "terminated"),
+        TerminationStatus::NotTerminated => (false, "not terminated"),
+    };
+    Ok(Solution { params: ArctanLaw::from_array(p), rss, converged: converged && rss.is_finite(), iterations: state.get_iter(), termination })
+}
+
+/// Whether a parameter set has run off to the edge: |b| or |c| beyond [`EDGE_B`] (the arctan is a
+/// step), or a bounded parameter within 10⁻⁴ of the bound interval's width from a bound (the tanh transform only approaches a bound asymptotically).
+pub fn at_edge(p: &ArctanLaw, opts: &FitOptions) -> bool {
+    if p.b.abs() > EDGE_B || p.c.abs() > EDGE_B {
+        return true;
+    }
+    let v = p.to_array();
+    (0..4).any(|k| {
+        opts.bounds[k].is_some_and(|(lo, hi)| {
+            let tol = 1e-4 * (hi - lo);
+            v[k] - lo < tol || hi - v[k] < tol
+        })
+    })
+}
+
+/// √weights of a dataset for a weighted fit (effective variance with the slope of `law`).
+pub fn sqrt_weights(set: &EchelonSet, law: &ArctanLaw) -> Result<Vec<f64>, FitError> {
+    set.records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if r.s_over_t_sd.is_none() && r.omega_sd.is_none() {
+                return Err(FitError::MissingSd { index: i, id: r.id.clone() });
+            }
+            let sy = r.s_over_t_sd.unwrap_or(0.0);
+            let sx = r.omega_sd.unwrap_or(0.0) * law.slope(r.omega);
+            Ok(1.0 / (sy * sy + sx * sx).sqrt())
+        })
+        .collect()
+}
+
+/// Fit a dataset: the solution plus standard errors, RMSE, R² and warnings. `datasets` names the
+/// inputs for the record. The bootstrap is run separately ([`bootstrap`]) and attached by the caller.
+pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitError> {
+    opts.validate()?;
+    let omega = set.omegas();
+    let y = set.ratios();
+    if let Some(i) = omega.iter().zip(&y).position(|(w, r)| !w.is_finite() || !r.is_finite()) {
+        return Err(FitError::Input(format!("record {i} has a non-finite value")));
+    }
+    let sqrt_w = if opts.weighted { sqrt_weights(set, &opts.start)? } else { Vec::new() };
+    let sol = solve(&omega, &y, &sqrt_w, opts, opts.start)?;
+    let n = omega.len();
+    let k = opts.free.iter().filter(|&&f| f).count();
+    let problem = LawProblem { omega: &omega, y: &y, sqrt_w: &sqrt_w, param: opts.parametrisation(sol.params) };
+    let j = problem.jacobian_params(sol.params.to_array());
+    let dof = n.saturating_sub(k);
+    let mut se = [None; 4];
+    if dof > 0 {
+        let sigma2 = sol.rss / dof as f64;
+        if let Some(inv) = (j.transpose() * &j).try_inverse() {
+            for (c, kk) in problem.param.free_indices().into_iter().enumerate() {
+                let v = sigma2 * inv[(c, c)];
+                se[kk] = (v.is_finite() && v >= 0.0).then(|| v.sqrt());
+            }
+        }
+    }
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let tss: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
+    let law = sol.params;
+    let rss_plain: f64 = omega.iter().zip(&y).map(|(w, v)| (law.eval(*w) - v).powi(2)).sum();
+    let mut warnings = Vec::new();
+    if !sol.converged {
+        warnings.push(format!("the solver did not converge ({})", sol.termination));
+    }
+    if at_edge(&law, opts) {
+        warnings.push(format!(
+            "the best fit lies at the edge (b = {:.4e}, c = {:.4e}): the arctan has become a step and the data do not constrain its width",
+            law.b, law.c
+        ));
+    }
+    if dof < 3 * k {
+        warnings.push(format!(
+            "{n} points for {k} free parameters: the law is weakly constrained; read the curve band, not the parameter intervals"
+        ));
+    }
+    Ok(FitResult {
+        params: law,
+        stderr: PerParam::from_array(se),
+        free: PerParam::from_array(opts.free),
+        rss: sol.rss,
+        rmse: (rss_plain / n as f64).sqrt(),
+        r2: 1.0 - rss_plain / tss,
+        n_points: n,
+        converged: sol.converged,
+        iterations: sol.iterations,
+        termination: sol.termination.to_string(),
+        weighted: opts.weighted,
+        datasets: set.origins.clone(),
+        warnings,
+        bootstrap: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::parse_csv;
+
+    fn table2() -> EchelonSet {
+        parse_csv(include_bytes!("../../datasets/dem_donze2021_table2.csv"), "table2").unwrap()
+    }
+
+    #[test]
+    fn table2_reaches_the_reference_minimum() {
+        // scipy's Levenberg–Marquardt from the published start reaches RSS 0.632004 at
+        // a = 0.4909, b = 9.595, c = 4.802, d = 2.260 (issue 2); an independent solver must agree.
+        let f = fit_set(&table2(), &FitOptions::default()).unwrap();
+        assert!(f.converged, "{f:?}");
+        assert!((f.rss - 0.632004).abs() < 1e-5, "rss {}", f.rss);
+        let p = f.params;
+        assert!((p.a - 0.4909).abs() < 2e-3 && (p.b - 9.595).abs() < 2e-2, "{p:?}");
+        assert!((p.c - 4.802).abs() < 1e-2 && (p.d - 2.260).abs() < 2e-3, "{p:?}");
+        assert!(f.stderr.a.is_some());
+    }
+
+    #[test]
+    fn recovers_exact_synthetic_parameters() {
+        let truth = ArctanLaw { a: 1.0, b: 3.0, c: 1.2, d: 1.5 };
+        let omega: Vec<f64> = (1..40).map(|i| (i as f64 * 2.0).to_radians()).collect();
+        let y: Vec<f64> = omega.iter().map(|w| truth.eval(*w)).collect();
+        let s = solve(&omega, &y, &[], &FitOptions::default(), ArctanLaw::PUBLISHED).unwrap();
+        assert!(s.converged);
+        for (a, b) in s.params.to_array().iter().zip(truth.to_array()) {
+            assert!((a - b).abs() < 1e-6, "{:?}", s.params);
+        }
+    }
+
+    #[test]
+    fn fixed_and_bounded_parameters_are_respected() {
+        let opts = FitOptions { free: [true, true, true, false], ..Default::default() };
+        let f = fit_set(&table2(), &opts).unwrap();
+        assert_eq!(f.params.d, std::f64::consts::FRAC_PI_2);
+        assert!(f.stderr.d.is_none());
+        let opts = FitOptions { bounds: [None, Some((0.5, 5.0)), None, None], ..Default::default() };
+        let f = fit_set(&table2(), &opts).unwrap();
+        assert!(f.params.b > 0.5 && f.params.b <= 5.0, "{:?}", f.params);
+        // The unbounded optimum (b ≈ 9.6) is outside, so the bounded fit sits at the edge.
+        assert!(at_edge(&f.params, &opts), "{:?} rss {}", f.params, f.rss);
+        let bad = FitOptions { bounds: [None, Some((3.0, 5.0)), None, None], ..Default::default() };
+        assert!(matches!(fit_set(&table2(), &bad), Err(FitError::BadBound { name: "b", .. })));
+    }
+
+    #[test]
+    fn rejects_degenerate_requests() {
+        let o = FitOptions { free: [false; 4], ..Default::default() };
+        assert_eq!(fit_set(&table2(), &o).unwrap_err(), FitError::NothingFree);
+        let e = solve(&[0.1, 0.2], &[1.0, 2.0], &[], &FitOptions::default(), ArctanLaw::PUBLISHED).unwrap_err();
+        assert_eq!(e, FitError::TooFewPoints { n: 2, k: 4 });
+        let w = FitOptions { weighted: true, ..Default::default() };
+        assert!(matches!(fit_set(&table2(), &w), Err(FitError::MissingSd { index: 0, .. })));
+    }
+}

@@ -45,15 +45,15 @@ pub enum Resampling {
 pub struct Replicate {
     /// Replicate index; its generator is seeded from (seed, index).
     pub index: usize,
-    /// Fitted parameters of this replicate.
+    /// Fitted parameters of this replicate (the start point, not a solution, when `rss` is null).
     pub params: ArctanLaw,
     /// Whether the solver met its convergence criterion.
     pub converged: bool,
     /// Whether a parameter ran off to the edge (|b| or |a| beyond the sanity limits, or onto a bound),
     /// i.e. the arctan degenerated into a step; see [`crate::fit::EDGE_B`].
     pub at_edge: bool,
-    /// Residual sum of squares of this replicate on its own resample [1].
-    pub rss: f64,
+    /// Residual sum of squares of this replicate on its own resample [1]; `null` when the solver failed.
+    pub rss: Option<f64>,
     /// Solver iterations.
     pub iterations: u64,
 }
