@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod data;
 pub mod fit;
 pub mod invert;
 pub mod report;

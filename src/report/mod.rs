@@ -1,3 +1,22 @@
-//! CSV tables and SVG figures (plotters, rendered into strings).
+//! CSV tables and SVG figures (plotters, rendered into strings). Nothing here touches paths.
 
+pub mod fig8;
+pub mod tables;
 pub mod thickness;
+
+/// An error while drawing a figure.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot draw {figure}: {message}")]
+pub struct PlotError {
+    /// Which figure.
+    pub figure: &'static str,
+    /// The backend's message.
+    pub message: String,
+}
+
+impl PlotError {
+    /// Wrap any displayable backend error.
+    pub fn new(figure: &'static str, e: impl std::fmt::Display) -> Self {
+        Self { figure, message: e.to_string() }
+    }
+}
