@@ -40,6 +40,10 @@ fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str)
         .configure_mesh()
         .x_desc("twist angle ω (°)")
         .y_desc("S/T, spacing over thickness (1)")
+        .axis_desc_style(("sans-serif", 16))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.1}"))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
 
@@ -110,7 +114,7 @@ fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str)
         .draw()?;
     root.draw(&Text::new(
         "marker colour: black pss, blue transtension, orange transpression",
-        (75, 595),
+        (90, 42),
         ("sans-serif", 13).into_font().color(&RGBColor(80, 80, 80)),
     ))?;
     root.present()?;
