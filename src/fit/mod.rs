@@ -156,7 +156,9 @@ pub fn solve(omega: &[f64], y: &[f64], sqrt_w: &[f64], opts: &FitOptions, start:
     let param = opts.parametrisation(start);
     let problem = LawProblem { omega, y, sqrt_w, param };
     let q0 = param.to_internal(start.to_array());
-    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"));
+    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"))
+        .rho(0.5)
+        .expect("valid contraction factor");
     let solver = GaussNewtonLS::new(ls).with_tolerance(opts.tol).map_err(|e| FitError::Solver(e.to_string()))?;
     let res = Executor::new(problem.clone(), solver)
         .configure(|s| s.param(q0).max_iters(opts.max_iters))
