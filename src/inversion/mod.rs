@@ -1,1 +1,251 @@
 //! Thickness of the brittle layer, T = S / f(ω), for catalogued and user faults.
+//!
+//! # Formula
+//! ```text
+//! T = S / f(ω)        f(ω) = a·atan((b·ω − c)·π) + d   (Equation 8, crate::law)
+//!
+//!   S   spacing of the en-echelon fractures, or segment length of a developed fault [m]
+//!   ω   twist angle (or mean azimuth change between segments) [rad]
+//!   T   thickness of the fractured brittle layer [m]
+//! ```
+//! Two modes:
+//! - [`interval`] — the paper's arithmetic (extremes over the end points, or Table 3's
+//!   `(L ± sd)/f(ω̄)`), checked against the printed ranges with a stated tolerance;
+//! - [`band`] — Monte Carlo over S, ω and the law's bootstrap ensemble, giving the 2.5, 16, 50,
+//!   84 and 97.5 % quantiles of T; seeded, parallel and thread-count independent.
+//!
+//! The [`catalogue`] module reads the systems (`datasets/catalogue.csv`, documented in
+//! `docs/catalogue.md`). [`invert_catalogue`] runs both modes on every system.
+//!
+//! Where f(ω) ≤ 0 or ω is outside (0°, 90°) interval mode returns an error naming the system,
+//! and band mode rejects and counts the draw: never a negative or infinite thickness.
+//!
+//! ```
+//! use riedel::inversion::{invert_catalogue, BandOptions, Catalogue, LawSource};
+//! let cat = Catalogue::paper();
+//! let opts = BandOptions::new(2_000, 7).unwrap();
+//! let res = invert_catalogue(&cat, &LawSource::Published, &opts).unwrap();
+//! let hector = res.iter().find(|r| r.system.id == "hector_mine").unwrap();
+//! assert!((hector.interval.lo_m - 6767.5).abs() < 1.0); // the paper prints 6.77 km
+//! assert!(hector.reproduction.as_ref().unwrap().reproduced());
+//! ```
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::fit::FitResult;
+use crate::law::{ArctanLaw, LawError};
+
+pub mod band;
+pub mod catalogue;
+pub mod interval;
+
+pub use band::{Band, BandOptions, Quantiles, QUANTILE_LEVELS};
+pub use catalogue::{Body, Catalogue, Dist, IndependentEstimate, IntervalRule, Measured, System};
+pub use interval::{Interval, Reproduction, REPRODUCTION_REL_TOL};
+
+/// Errors of the inversion and of catalogue loading.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum InversionError {
+    /// The CSV itself is malformed (unbalanced quotes, a row with the wrong number of fields).
+    #[error("{origin}, line {line}: {message}")]
+    Csv {
+        /// The file (or name) being read.
+        origin: String,
+        /// Line of the offending record (1 is the header).
+        line: u64,
+        /// The CSV reader's message.
+        message: String,
+    },
+    /// A required column is absent from the header.
+    #[error("{origin}: missing column `{column}`")]
+    MissingColumn {
+        /// The file (or name) being read.
+        origin: String,
+        /// The column.
+        column: String,
+    },
+    /// A column name appears twice in the header.
+    #[error("{origin}: column `{column}` appears twice")]
+    DuplicateColumn {
+        /// The file (or name) being read.
+        origin: String,
+        /// The column.
+        column: String,
+    },
+    /// A cell holds a value that fails validation.
+    #[error("{origin}, row {row} (line {line}), column `{column}`, value `{value}`: {reason}")]
+    BadValue {
+        /// The file (or name) being read.
+        origin: String,
+        /// Data row, 1-based (the header is not counted).
+        row: u64,
+        /// Line in the file (1 is the header).
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell as written.
+        value: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The catalogue has a header but no system.
+    #[error("{origin}: no system in the catalogue")]
+    Empty {
+        /// The file (or name) being read.
+        origin: String,
+    },
+    /// The law cannot be inverted for this system (ω outside (0°, 90°) or f(ω) ≤ 0).
+    #[error("system `{system}`: {source}")]
+    Law {
+        /// System id.
+        system: String,
+        /// The law's error.
+        source: LawError,
+    },
+    /// Band mode could not draw a physical sample.
+    #[error(
+        "system `{system}`: {tries} consecutive draws were rejected (S ≤ 0, ω outside (0°, 90°) or f(ω) ≤ 0); the inputs lie outside the law's domain"
+    )]
+    TooManyRejections {
+        /// System id.
+        system: String,
+        /// Consecutive rejected draws.
+        tries: u32,
+    },
+    /// A fit's bootstrap holds no converged replicate.
+    #[error("fit `{label}` has a bootstrap but no converged replicate to draw from")]
+    NoReplicates {
+        /// The fit's label (its file name).
+        label: String,
+    },
+    /// A law has a non-finite parameter.
+    #[error("fit `{label}`: law parameters are not finite ({law:?})")]
+    NonFiniteLaw {
+        /// The fit's label.
+        label: String,
+        /// The parameters.
+        law: ArctanLaw,
+    },
+    /// Band mode asked for zero samples.
+    #[error("the number of Monte-Carlo samples must be at least 1")]
+    ZeroSamples,
+}
+
+/// The law used to invert: the published constants or a fit (with or without its bootstrap).
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawSource {
+    /// Equation 8 as published: a = 1.2, b = 5/2, c = 1, d = π/2.
+    Published,
+    /// A fit of Equation 8.
+    Fit {
+        /// Name for reports (the fit file's name).
+        label: String,
+        /// Best-fit parameters (interval mode; band mode too when `ensemble` is empty).
+        point: ArctanLaw,
+        /// Converged bootstrap replicates; band mode draws one per sample.
+        ensemble: Vec<ArctanLaw>,
+    },
+}
+
+static PUBLISHED_ONE: [ArctanLaw; 1] = [ArctanLaw::PUBLISHED];
+
+impl LawSource {
+    /// From a fit result: its best fit and the converged replicates of its bootstrap.
+    /// Errors when a parameter is not finite, or when a bootstrap has no converged replicate.
+    pub fn from_fit(fit: &FitResult, label: impl Into<String>) -> Result<Self, InversionError> {
+        let label = label.into();
+        if !fit.params.is_finite() {
+            return Err(InversionError::NonFiniteLaw { label, law: fit.params });
+        }
+        let ensemble: Vec<ArctanLaw> = fit.ensemble().into_iter().filter(|l| l.is_finite()).collect();
+        if fit.bootstrap.is_some() && ensemble.is_empty() {
+            return Err(InversionError::NoReplicates { label });
+        }
+        Ok(LawSource::Fit { label, point: fit.params, ensemble })
+    }
+
+    /// The single law of interval mode.
+    pub fn point(&self) -> ArctanLaw {
+        match self {
+            LawSource::Published => ArctanLaw::PUBLISHED,
+            LawSource::Fit { point, .. } => *point,
+        }
+    }
+
+    /// The laws band mode draws from (one law when there is no ensemble).
+    pub fn ensemble(&self) -> &[ArctanLaw] {
+        match self {
+            LawSource::Published => &PUBLISHED_ONE,
+            LawSource::Fit { point, ensemble, .. } if ensemble.is_empty() => std::slice::from_ref(point),
+            LawSource::Fit { ensemble, .. } => ensemble,
+        }
+    }
+
+    /// Whether band mode varies the law (a bootstrap ensemble of more than one replicate).
+    pub fn has_ensemble(&self) -> bool {
+        self.ensemble().len() > 1
+    }
+
+    /// `paper`, or the fit's label.
+    pub fn label(&self) -> &str {
+        match self {
+            LawSource::Published => "paper",
+            LawSource::Fit { label, .. } => label,
+        }
+    }
+}
+
+/// Both modes for one system.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SystemResult {
+    /// The system, as catalogued.
+    pub system: System,
+    /// `paper` or the fit's label.
+    pub law: String,
+    /// Interval mode [m].
+    pub interval: Interval,
+    /// Interval mode against the paper's printed range (when the catalogue gives one).
+    pub reproduction: Option<Reproduction>,
+    /// Band mode.
+    pub band: Band,
+    /// The options band mode ran with.
+    pub options: BandOptions,
+}
+
+/// Interval and band mode on one system; `index` is its stream (its position in the catalogue).
+pub fn invert_system(
+    system: &System,
+    index: u32,
+    law: &LawSource,
+    opts: &BandOptions,
+) -> Result<SystemResult, InversionError> {
+    let iv = interval::interval(system, &law.point())?;
+    let reproduction = system.paper.as_ref().map(|p| Reproduction::new(&iv, p));
+    let band = band::band(&system.spacing, &system.omega, law, opts, index, &system.id)?;
+    Ok(SystemResult {
+        system: system.clone(),
+        law: law.label().to_string(),
+        interval: iv,
+        reproduction,
+        band,
+        options: *opts,
+    })
+}
+
+/// Interval and band mode on every system of the catalogue, in catalogue order, in parallel.
+/// Fails on the first system (in catalogue order) that cannot be inverted.
+pub fn invert_catalogue(
+    catalogue: &Catalogue,
+    law: &LawSource,
+    opts: &BandOptions,
+) -> Result<Vec<SystemResult>, InversionError> {
+    let results: Vec<Result<SystemResult, InversionError>> = catalogue
+        .systems
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| invert_system(s, i as u32, law, opts))
+        .collect();
+    results.into_iter().collect()
+}
