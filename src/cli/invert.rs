@@ -1,15 +1,149 @@
-//! `riedel invert`.
+//! `riedel invert`: interval and band mode on every system of a catalogue.
+//!
+//! ```text
+//! riedel invert                                  # the paper's catalogue, the published law
+//! riedel invert --fit fits/fit.json --samples 200000 --seed 7
+//! riedel invert --catalogue my_faults.csv --estimates my_estimates.csv --out-dir out
+//! ```
+//! Writes `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` under
+//! `--out-dir` (default `reports`), and prints a summary table.
 
-use anyhow::Result;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
 use clap::Args;
 
 use super::Global;
+use crate::inversion::catalogue::{PAPER_CATALOGUE_CSV, PAPER_ESTIMATES_CSV};
+use crate::inversion::{BandOptions, Catalogue, LawSource, SystemResult, invert_catalogue};
+use crate::io::write_string_atomic;
+use crate::report::thickness::{table3_csv, thickness_bands_svg, thickness_csv};
 
 /// Arguments of `riedel invert`.
 #[derive(Debug, Args)]
-pub struct InvertArgs {}
+pub struct InvertArgs {
+    /// Catalogue CSV (schema in docs/catalogue.md) [default: the paper's, datasets/catalogue.csv
+    /// as built into the binary].
+    #[arg(long, value_name = "FILE")]
+    pub catalogue: Option<PathBuf>,
+    /// Independent estimates CSV keyed by system id [default: the paper's when --catalogue is not
+    /// given, none otherwise].
+    #[arg(long, value_name = "FILE")]
+    pub estimates: Option<PathBuf>,
+    /// Fit JSON written by `riedel fit`: its best fit for the interval, its bootstrap for the band.
+    #[arg(long, value_name = "FIT.json", conflicts_with = "law")]
+    pub fit: Option<PathBuf>,
+    /// Use Equation 8 as published (the default).
+    #[arg(long, value_parser = ["paper"], value_name = "paper")]
+    pub law: Option<String>,
+    /// Monte-Carlo samples per system.
+    #[arg(long, default_value_t = BandOptions::default().n_samples, value_name = "N")]
+    pub samples: usize,
+    /// Seed of the Monte Carlo.
+    #[arg(long, default_value_t = BandOptions::default().seed, value_name = "S")]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long, default_value = "reports", value_name = "DIR")]
+    pub out_dir: PathBuf,
+}
+
+/// Load a catalogue and its independent estimates. `None` for the catalogue means the paper's
+/// (with the paper's estimates unless `estimates` names another file).
+pub fn load_catalogue(catalogue: Option<&Path>, estimates: Option<&Path>) -> Result<Catalogue> {
+    let read = |p: &Path| {
+        fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
+    };
+    let cat = match catalogue {
+        Some(p) => Catalogue::parse(&read(p)?, &p.display().to_string())?,
+        None => Catalogue::parse(PAPER_CATALOGUE_CSV, "datasets/catalogue.csv (built in)")?,
+    };
+    Ok(match (catalogue, estimates) {
+        (_, Some(e)) => cat.with_estimates(&read(e)?, &e.display().to_string())?,
+        (None, None) => cat.with_estimates(
+            PAPER_ESTIMATES_CSV,
+            "datasets/independent_estimates.csv (built in)",
+        )?,
+        (Some(_), None) => cat,
+    })
+}
+
+/// The files [`write_invert_outputs`] writes, relative to the output directory.
+pub const OUTPUT_FILES: [&str; 3] =
+    ["thickness.csv", "table3_reproduction.csv", "thickness_bands.svg"];
+
+/// Write `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` into `out_dir`
+/// (created if missing; each file written atomically). Returns the paths written.
+pub fn write_invert_outputs(results: &[SystemResult], out_dir: &Path) -> Result<Vec<PathBuf>> {
+    let texts = [thickness_csv(results)?, table3_csv(results)?, thickness_bands_svg(results)?];
+    let mut paths = Vec::new();
+    for (name, text) in OUTPUT_FILES.iter().zip(texts) {
+        let p = out_dir.join(name);
+        write_string_atomic(&p, &text)?;
+        paths.push(p);
+    }
+    Ok(paths)
+}
+
+/// The summary table `riedel invert` prints, in km.
+pub fn summary_table(results: &[SystemResult]) -> String {
+    let km = |v: f64| v / 1000.0;
+    let mut s = format!(
+        "{:<28} {:>17} {:>17} {:>6} {:>17} {:>9}\n",
+        "system", "interval [km]", "paper [km]", "match", "95 % band [km]", "rejected"
+    );
+    for r in results {
+        let paper = r
+            .system
+            .paper
+            .as_ref()
+            .map(|p| format!("{:.2}–{:.2}", km(p.lo_m), km(p.hi_m)))
+            .unwrap_or_else(|| "–".into());
+        let ok = match &r.reproduction {
+            Some(x) if x.reproduced() => "yes",
+            Some(_) => "NO",
+            None => "–",
+        };
+        s.push_str(&format!(
+            "{:<28} {:>17} {:>17} {:>6} {:>17} {:>9}\n",
+            r.system.id,
+            format!("{:.2}–{:.2}", km(r.interval.lo_m), km(r.interval.hi_m)),
+            paper,
+            ok,
+            format!("{:.2}–{:.2}", km(r.band.quantiles.p2_5), km(r.band.quantiles.p97_5)),
+            r.band.n_rejected
+        ));
+    }
+    s
+}
 
 /// Run `riedel invert`.
-pub fn run(_args: InvertArgs, _g: Global) -> Result<()> {
-    anyhow::bail!("`riedel invert` is not built yet")
+pub fn run(args: InvertArgs, g: Global) -> Result<()> {
+    let cat = load_catalogue(args.catalogue.as_deref(), args.estimates.as_deref())?;
+    let law = match &args.fit {
+        Some(p) => super::thickness::load_fit(p)?,
+        None => LawSource::Published,
+    };
+    let opts = BandOptions::new(args.samples, args.seed)?;
+    g.info(format!(
+        "inverting {} systems with law `{}`, {} samples each, seed {}",
+        cat.systems.len(),
+        law.label(),
+        opts.n_samples,
+        opts.seed
+    ));
+    let results = invert_catalogue(&cat, &law, &opts)?;
+    let paths = write_invert_outputs(&results, &args.out_dir)?;
+    let mut out = std::io::stdout().lock();
+    out.write_all(summary_table(&results).as_bytes())?;
+    for r in &results {
+        if let Some(x) = r.reproduction.as_ref().filter(|x| !x.reproduced()) {
+            writeln!(out, "not reproduced: {}: {}", r.system.id, x.discrepancy())?;
+        }
+    }
+    for p in paths {
+        g.info(format!("wrote {}", p.display()));
+    }
+    Ok(())
 }

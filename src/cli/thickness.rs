@@ -1,15 +1,239 @@
-//! `riedel thickness`.
+//! `riedel thickness`: T = S / f(ω) for one spacing and twist angle, or ranges of them.
+//!
+//! ```text
+//! riedel thickness --spacing 5330 --omega-deg 15:18             # Greendale East, 6205–9202 m
+//! riedel thickness --spacing 3:4 --omega-deg 22 --unit km --json
+//! riedel thickness --spacing 1200:1730 --omega-deg 14 --law fits/fit.json
+//! ```
+//! The interval is the extremes of T over the end points (the paper's arithmetic). Quantiles
+//! (S and ω uniform on their ranges, one bootstrap replicate per sample) are added when the fit
+//! has a bootstrap, or when `--samples` is given.
 
-use anyhow::Result;
-use clap::Args;
+use std::fs;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
 
 use super::Global;
+use crate::fit::FitResult;
+use crate::inversion::band::{self, BandOptions, Quantiles};
+use crate::inversion::interval::thickness_interval;
+use crate::inversion::{Dist, LawSource};
+
+/// Length unit of `--spacing` and of the thickness printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    /// Metres.
+    M,
+    /// Kilometres.
+    Km,
+}
+
+impl LengthUnit {
+    /// Metres per unit.
+    pub fn metres(&self) -> f64 {
+        match self {
+            LengthUnit::M => 1.0,
+            LengthUnit::Km => 1000.0,
+        }
+    }
+
+    /// The unit's symbol.
+    pub fn symbol(&self) -> &'static str {
+        match self {
+            LengthUnit::M => "m",
+            LengthUnit::Km => "km",
+        }
+    }
+}
 
 /// Arguments of `riedel thickness`.
 #[derive(Debug, Args)]
-pub struct ThicknessArgs {}
+pub struct ThicknessArgs {
+    /// Spacing S of the en-echelon fractures (or segment length): a value or a range LO:HI, in --unit.
+    #[arg(long, value_name = "LO[:HI]", allow_hyphen_values = true)]
+    pub spacing: String,
+    /// Twist angle ω [deg]: a value or a range LO:HI, inside (0, 90).
+    #[arg(long = "omega-deg", value_name = "LO[:HI]", allow_hyphen_values = true)]
+    pub omega_deg: String,
+    /// `paper` (Equation 8 as published) or a fit JSON written by `riedel fit`.
+    #[arg(long, default_value = "paper", value_name = "paper|FIT.json")]
+    pub law: String,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Unit of --spacing and of the thickness printed.
+    #[arg(long, value_enum, default_value_t = LengthUnit::M)]
+    pub unit: LengthUnit,
+    /// Monte-Carlo samples for quantiles [default: 100000 when the fit has a bootstrap; no
+    /// quantiles otherwise unless given].
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Seed of the Monte Carlo.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
+}
+
+/// Parse `LO[:HI]` given to `flag`: finite numbers, `LO ≤ HI`.
+pub fn parse_range(flag: &str, text: &str) -> Result<(f64, f64)> {
+    let num = |t: &str| -> Result<f64> {
+        let v: f64 = t
+            .trim()
+            .parse()
+            .with_context(|| format!("{flag} {text}: `{}` is not a number", t.trim()))?;
+        if !v.is_finite() {
+            bail!("{flag} {text}: `{}` is not a finite number", t.trim());
+        }
+        Ok(v)
+    };
+    let (lo, hi) = match text.split_once(':') {
+        Some((a, b)) => (num(a)?, num(b)?),
+        None => {
+            let v = num(text)?;
+            (v, v)
+        }
+    };
+    if lo > hi {
+        bail!("{flag} {text}: reversed range (LO {lo} > HI {hi})");
+    }
+    Ok((lo, hi))
+}
+
+/// `paper` → the published law; anything else is the path of a fit JSON.
+pub fn load_law(spec: &str) -> Result<LawSource> {
+    if spec == "paper" {
+        return Ok(LawSource::Published);
+    }
+    load_fit(Path::new(spec))
+}
+
+/// Read a fit JSON written by `riedel fit` as a law source (best fit + bootstrap ensemble).
+pub fn load_fit(path: &Path) -> Result<LawSource> {
+    let text =
+        fs::read_to_string(path).with_context(|| format!("cannot read fit {}", path.display()))?;
+    let fit = FitResult::from_json(&text)
+        .with_context(|| format!("{} is not a fit JSON written by `riedel fit`", path.display()))?;
+    Ok(LawSource::from_fit(&fit, path.display().to_string())?)
+}
+
+/// What `riedel thickness --json` prints. Lengths in `unit`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ThicknessOutput {
+    /// Interval mode, lower bound [unit].
+    pub thickness_min: f64,
+    /// Interval mode, upper bound [unit].
+    pub thickness_max: f64,
+    /// Unit of every length here (that of --spacing).
+    pub unit: LengthUnit,
+    /// `paper` or the fit file.
+    pub law: String,
+    /// The spacing range [unit].
+    pub spacing: [f64; 2],
+    /// The twist-angle range [deg].
+    pub omega_deg: [f64; 2],
+    /// Quantiles of T [unit] (2.5, 16, 50, 84, 97.5 %), when computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quantiles: Option<Quantiles>,
+    /// Monte-Carlo samples, when quantiles are computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_samples: Option<usize>,
+    /// Rejected draws, when quantiles are computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_rejected: Option<u64>,
+    /// Seed, when quantiles are computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+/// Compute what `riedel thickness` prints (no I/O besides reading the fit).
+pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
+    let s = parse_range("--spacing", &args.spacing)?;
+    if s.0 <= 0.0 {
+        bail!("--spacing {}: spacing must be > 0", args.spacing);
+    }
+    let w = parse_range("--omega-deg", &args.omega_deg)?;
+    for v in [w.0, w.1] {
+        if !(v > 0.0 && v < 90.0) {
+            bail!("--omega-deg {}: twist angle {v}° is outside (0°, 90°)", args.omega_deg);
+        }
+    }
+    let law = load_law(&args.law)?;
+    let wr = (w.0.to_radians(), w.1.to_radians());
+    let (t_lo, t_hi) = thickness_interval(&law.point(), s, wr)
+        .with_context(|| format!("cannot invert with the law `{}`", law.label()))?;
+    let n = match args.samples {
+        Some(n) => Some(n),
+        None if law.has_ensemble() => Some(BandOptions::default().n_samples),
+        None => None,
+    };
+    let mut out = ThicknessOutput {
+        thickness_min: t_lo,
+        thickness_max: t_hi,
+        unit: args.unit,
+        law: law.label().to_string(),
+        spacing: [s.0, s.1],
+        omega_deg: [w.0, w.1],
+        quantiles: None,
+        n_samples: None,
+        n_rejected: None,
+        seed: None,
+    };
+    if let Some(n) = n {
+        let opts = BandOptions::new(n, args.seed)?;
+        let b = band::band(
+            &Dist::Uniform { lo: s.0, hi: s.1 },
+            &Dist::Uniform { lo: wr.0, hi: wr.1 },
+            &law,
+            &opts,
+            0,
+            "command line",
+        )?;
+        out.quantiles = Some(b.quantiles);
+        out.n_samples = Some(b.n_samples);
+        out.n_rejected = Some(b.n_rejected);
+        out.seed = Some(args.seed);
+    }
+    Ok(out)
+}
+
+fn fmt_len(v: f64) -> String {
+    if v.abs() >= 100.0 { format!("{v:.0}") } else { format!("{v:.3}") }
+}
 
 /// Run `riedel thickness`.
-pub fn run(_args: ThicknessArgs, _g: Global) -> Result<()> {
-    anyhow::bail!("`riedel thickness` is not built yet")
+pub fn run(args: ThicknessArgs, _g: Global) -> Result<()> {
+    let out = compute(&args)?;
+    let mut stdout = std::io::stdout().lock();
+    use std::io::Write;
+    if args.json {
+        serde_json::to_writer_pretty(&mut stdout, &out)?;
+        writeln!(stdout)?;
+    } else {
+        let u = out.unit.symbol();
+        writeln!(
+            stdout,
+            "T = {}–{} {u}  (interval; law: {})",
+            fmt_len(out.thickness_min),
+            fmt_len(out.thickness_max),
+            out.law
+        )?;
+        if let Some(q) = out.quantiles {
+            writeln!(
+                stdout,
+                "quantiles 2.5/16/50/84/97.5 %: {} / {} / {} / {} / {} {u}  ({} samples, {} rejected, seed {})",
+                fmt_len(q.p2_5),
+                fmt_len(q.p16),
+                fmt_len(q.p50),
+                fmt_len(q.p84),
+                fmt_len(q.p97_5),
+                out.n_samples.unwrap_or(0),
+                out.n_rejected.unwrap_or(0),
+                out.seed.unwrap_or(0)
+            )?;
+        }
+    }
+    Ok(())
 }
