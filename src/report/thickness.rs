@@ -126,7 +126,7 @@ impl ThicknessRow {
 }
 
 fn to_csv<T: Serialize>(rows: &[T], header: &[&str]) -> Result<String> {
-    let mut w = csv::WriterBuilder::new().has_headers(rows.is_empty()).from_writer(vec![]);
+    let mut w = csv::WriterBuilder::new().has_headers(!rows.is_empty()).from_writer(vec![]);
     if rows.is_empty() {
         w.write_record(header)?;
     }

@@ -1,0 +1,467 @@
+//! Issue 3: the thickness inversion — interval mode against the paper's printed ranges, band
+//! mode (analytic cases, thread-count independence, monotonicity, bootstrap ensembles), bad
+//! catalogue input, and the `riedel thickness` / `riedel invert` command lines.
+
+use std::path::Path;
+use std::process::Command;
+
+use riedel::fit::{Bootstrap, FitResult, PerParam, Replicate, Resampling};
+use riedel::inversion::band::{band, band_samples};
+use riedel::inversion::{
+    BandOptions, Catalogue, Dist, InversionError, LawSource, SystemResult, invert_catalogue,
+};
+use riedel::law::ArctanLaw;
+
+fn paper_results(n: usize) -> Vec<SystemResult> {
+    let opts = BandOptions::new(n, 11).unwrap();
+    invert_catalogue(&Catalogue::paper(), &LawSource::Published, &opts).unwrap()
+}
+
+fn find<'a>(rs: &'a [SystemResult], id: &str) -> &'a SystemResult {
+    rs.iter().find(|r| r.system.id == id).unwrap_or_else(|| panic!("no system {id}"))
+}
+
+/// Interval mode against every range the paper prints. `ours` are the values with the published
+/// law (MODEL-NOTES), checked to 1 m; `reproduced` is the verdict under the tolerance of
+/// `riedel::inversion::interval` (max of half a printed unit and 1 %).
+#[test]
+fn interval_mode_reproduces_the_printed_ranges() {
+    let rs = paper_results(64);
+    // id, paper lo, hi [m], ours lo, hi [m], reproduced
+    let cases: [(&str, f64, f64, f64, f64, bool); 13] = [
+        ("greendale_east", 6250.0, 9200.0, 6205.2, 9202.5, true),
+        ("greendale_west", 2360.0, 3400.0, 2359.5, 3401.6, true),
+        ("johnson_homestead_valleys", 12700.0, 14600.0, 12741.7, 14008.9, false),
+        ("hector_mine", 6770.0, 11630.0, 6767.5, 11632.2, true),
+        ("superstition_hills", 7700.0, 8960.0, 7718.9, 8975.4, true),
+        ("zirkhu", 24170.0, 44900.0, 24171.7, 44890.2, true),
+        ("luzon", 36410.0, 60350.0, 36416.5, 60354.6, true),
+        ("gobi_altay", 14000.0, 29000.0, 14052.2, 29087.3, true),
+        ("memnonia", 72000.0, 101000.0, 56025.3, 138740.9, false),
+        ("enceladus_tiger_stripes", 11000.0, 14000.0, 10980.6, 14117.9, true),
+        ("ganymede_transitional", 2100.0, 2800.0, 2111.9, 2815.8, true),
+        ("ganymede_anshar_sulcus", 1800.0, 2200.0, 1813.5, 2176.2, true),
+        ("europa", 2200.0, 3600.0, 1449.3, 3644.3, false),
+    ];
+    assert_eq!(rs.len(), cases.len());
+    for (id, plo, phi, lo, hi, ok) in cases {
+        let r = find(&rs, id);
+        let p = r.system.paper.as_ref().unwrap();
+        assert_eq!((p.lo_m, p.hi_m), (plo, phi), "{id}: paper range");
+        assert!((r.interval.lo_m - lo).abs() < 1.0, "{id}: lo {} vs {lo}", r.interval.lo_m);
+        assert!((r.interval.hi_m - hi).abs() < 1.0, "{id}: hi {} vs {hi}", r.interval.hi_m);
+        let rep = r.reproduction.as_ref().unwrap();
+        assert_eq!(rep.reproduced(), ok, "{id}: {rep:?}");
+        assert_eq!(rep.discrepancy().is_empty(), ok, "{id}");
+    }
+    // The flags carry both numbers.
+    let jhv = find(&rs, "johnson_homestead_valleys").reproduction.as_ref().unwrap();
+    assert!(jhv.lo.reproduced && !jhv.hi.reproduced);
+    assert_eq!(jhv.discrepancy(), "upper bound: ours 14009 m, paper 14600 m (-4.0 %)");
+    let eu = find(&rs, "europa").reproduction.as_ref().unwrap();
+    assert!(!eu.lo.reproduced && eu.hi.reproduced, "Europa: only the lower bound differs");
+    assert!(eu.discrepancy().contains("ours 1449 m, paper 2200 m"));
+    let mem = find(&rs, "memnonia").reproduction.as_ref().unwrap();
+    assert!(!mem.lo.reproduced && !mem.hi.reproduced);
+}
+
+#[test]
+fn europa_printed_range_is_the_21_degree_column() {
+    // MODEL-NOTES: the printed 2.2–3.6 km is ω = 21° alone.
+    let (lo, hi) = riedel::inversion::interval::thickness_interval(
+        &ArctanLaw::PUBLISHED,
+        (2760.0, 4600.0),
+        (21f64.to_radians(), 21f64.to_radians()),
+    )
+    .unwrap();
+    assert!((lo - 2186.6).abs() < 1.0 && (hi - 3644.3).abs() < 1.0, "{lo} {hi}");
+}
+
+/// ω fixed, S uniform on [a, b] → T uniform on [a/f, b/f]; quantiles within 5 Monte-Carlo sd.
+#[test]
+fn band_of_uniform_spacing_at_fixed_angle_is_uniform() {
+    let w = 20f64.to_radians();
+    let f = ArctanLaw::PUBLISHED.eval(w);
+    let (a, b) = (1000.0, 3000.0);
+    let n = 200_000;
+    let opts = BandOptions::new(n, 5).unwrap();
+    let bd = band(
+        &Dist::Uniform { lo: a, hi: b },
+        &Dist::Uniform { lo: w, hi: w },
+        &LawSource::Published,
+        &opts,
+        0,
+        "uniform",
+    )
+    .unwrap();
+    assert_eq!(bd.n_rejected, 0);
+    for (p, q) in riedel::inversion::QUANTILE_LEVELS.iter().zip(bd.quantiles.to_array()) {
+        let exact = (a + p * (b - a)) / f;
+        let sd = (b - a) / f * (p * (1.0 - p) / n as f64).sqrt();
+        assert!((q - exact).abs() < 5.0 * sd, "p = {p}: {q} vs {exact} (sd {sd})");
+    }
+}
+
+/// ω fixed, S normal → T normal with mean μ/f and sd σ/f.
+#[test]
+fn band_of_normal_spacing_at_fixed_angle_is_normal() {
+    let w = 30f64.to_radians();
+    let f = ArctanLaw::PUBLISHED.eval(w);
+    let (mu, sigma) = (10_000.0, 1_000.0);
+    let n = 200_000;
+    let opts = BandOptions::new(n, 9).unwrap();
+    let bd = band(
+        &Dist::Normal { mean: mu, sd: sigma },
+        &Dist::Normal { mean: w, sd: 0.0 },
+        &LawSource::Published,
+        &opts,
+        3,
+        "normal",
+    )
+    .unwrap();
+    let z = [-1.959964, -0.994458, 0.0, 0.994458, 1.959964];
+    let phi = |z: f64| (-(z * z) / 2.0).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    for ((p, zq), q) in riedel::inversion::QUANTILE_LEVELS.iter().zip(z).zip(bd.quantiles.to_array()) {
+        let exact = (mu + zq * sigma) / f;
+        // sd of a sample quantile: sqrt(p(1−p)/n) / density
+        let sd = (p * (1.0 - p) / n as f64).sqrt() * sigma / f / phi(zq);
+        assert!((q - exact).abs() < 5.0 * sd, "p = {p}: {q} vs {exact} (sd {sd})");
+    }
+}
+
+#[test]
+fn band_is_monotone_in_spacing() {
+    let omega = Dist::Normal { mean: 18f64.to_radians(), sd: 1f64.to_radians() };
+    let opts = BandOptions::new(10_000, 2).unwrap();
+    let mut prev: Option<[f64; 5]> = None;
+    for k in 0..6 {
+        let s0 = 1000.0 + 250.0 * k as f64;
+        let q = band(
+            &Dist::Uniform { lo: s0, hi: s0 + 500.0 },
+            &omega,
+            &LawSource::Published,
+            &opts,
+            0,
+            "m",
+        )
+        .unwrap()
+        .quantiles
+        .to_array();
+        if let Some(p) = prev {
+            assert!(q.iter().zip(p).all(|(a, b)| *a > b), "{q:?} vs {p:?}");
+        }
+        assert!(q.windows(2).all(|w| w[0] <= w[1]), "quantiles out of order: {q:?}");
+        prev = Some(q);
+    }
+}
+
+fn replicate(index: usize, params: ArctanLaw, converged: bool) -> Replicate {
+    Replicate { index, params, converged, at_edge: false, rss: 0.1, iterations: 10 }
+}
+
+/// A hand-made fit with a bootstrap ensemble around the published law.
+fn fit_with_ensemble(n: usize, converged: bool) -> FitResult {
+    let p = ArctanLaw::PUBLISHED;
+    let samples = (0..n)
+        .map(|i| {
+            let t = i as f64 / n as f64 - 0.5;
+            replicate(i, ArctanLaw { a: p.a * (1.0 + 0.2 * t), b: p.b * (1.0 - 0.1 * t), ..p }, converged)
+        })
+        .collect();
+    FitResult {
+        params: p,
+        stderr: PerParam::default(),
+        free: PerParam { a: true, b: true, c: true, d: true },
+        rss: 1.0,
+        rmse: 0.1,
+        r2: 0.9,
+        n_points: 40,
+        converged: true,
+        iterations: 12,
+        termination: "converged".into(),
+        weighted: false,
+        datasets: vec!["test".into()],
+        warnings: vec![],
+        bootstrap: Some(Bootstrap {
+            replicates: n,
+            failed: if converged { 0 } else { n },
+            at_edge: 0,
+            seed: 1,
+            method: Resampling::Case,
+            ci95: PerParam::default(),
+            band: vec![],
+            samples,
+        }),
+    }
+}
+
+#[test]
+fn band_is_bit_identical_for_one_and_two_threads() {
+    let law = LawSource::from_fit(&fit_with_ensemble(50, true), "ens").unwrap();
+    let cat = Catalogue::paper();
+    // Enough samples for several chunks per system.
+    let opts = BandOptions::new(3 * riedel::inversion::band::CHUNK + 17, 42).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| invert_catalogue(&cat, &law, &opts).unwrap())
+    };
+    let bits = |rs: &[SystemResult]| -> Vec<u64> {
+        rs.iter()
+            .flat_map(|r| r.band.quantiles.to_array().into_iter().chain([r.band.n_rejected as f64]))
+            .map(f64::to_bits)
+            .collect()
+    };
+    assert_eq!(bits(&run(1)), bits(&run(2)));
+    // And the raw samples too.
+    let s = Dist::Normal { mean: 5000.0, sd: 2000.0 };
+    let w = Dist::Uniform { lo: 0.2, hi: 0.4 };
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let a = one.install(|| band_samples(&s, &w, &law, &opts, 1, "x").unwrap());
+    let b = two.install(|| band_samples(&s, &w, &law, &opts, 1, "x").unwrap());
+    assert_eq!(a.1, b.1);
+    assert!(a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits()));
+}
+
+#[test]
+fn a_bootstrap_ensemble_widens_the_band() {
+    let opts = BandOptions::new(50_000, 4).unwrap();
+    let s = Dist::Uniform { lo: 3000.0, hi: 3000.0 };
+    let w = Dist::Uniform { lo: 22f64.to_radians(), hi: 22f64.to_radians() };
+    let fixed = band(&s, &w, &LawSource::Published, &opts, 0, "g").unwrap().quantiles;
+    assert_eq!(fixed.p2_5, fixed.p97_5, "no spread without an ensemble");
+    let law = LawSource::from_fit(&fit_with_ensemble(40, true), "ens").unwrap();
+    assert!(law.has_ensemble());
+    let wide = band(&s, &w, &law, &opts, 0, "g").unwrap().quantiles;
+    assert!(wide.p2_5 < fixed.p50 && wide.p97_5 > fixed.p50, "{wide:?}");
+    // Without a converged replicate there is nothing to draw from.
+    let err = LawSource::from_fit(&fit_with_ensemble(5, false), "bad.json").unwrap_err();
+    assert!(err.to_string().contains("bad.json"), "{err}");
+    // A fit without bootstrap uses its best fit alone.
+    let mut nob = fit_with_ensemble(3, true);
+    nob.bootstrap = None;
+    let single = LawSource::from_fit(&nob, "nob").unwrap();
+    assert_eq!(single.ensemble().len(), 1);
+}
+
+#[test]
+fn a_law_with_no_positive_thickness_is_an_error_not_a_negative_value() {
+    // d shifted down: f(ω) < 0 at small angles.
+    let law = LawSource::Fit {
+        label: "shifted".into(),
+        point: ArctanLaw { d: 0.0, ..ArctanLaw::PUBLISHED },
+        ensemble: vec![],
+    };
+    let err = invert_catalogue(&Catalogue::paper(), &law, &BandOptions::new(10, 1).unwrap())
+        .unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, InversionError::Law { .. }), "{msg}");
+    assert!(msg.contains("greendale_east") && msg.contains("≤ 0"), "{msg}");
+    // Band mode on its own rejects the draws and gives up with a clear error.
+    let e = band(
+        &Dist::Uniform { lo: 1.0, hi: 2.0 },
+        &Dist::Uniform { lo: 0.1, hi: 0.2 },
+        &law,
+        &BandOptions::new(10, 1).unwrap(),
+        0,
+        "sys",
+    )
+    .unwrap_err();
+    assert!(matches!(e, InversionError::TooManyRejections { .. }), "{e}");
+}
+
+const HEADER: &str = "id,body,name,measured,spacing_dist,spacing_lo_m,spacing_hi_m,spacing_mean_m,spacing_sd_m,omega_dist,omega_lo_deg,omega_hi_deg,omega_mean_deg,omega_sd_deg,source";
+
+fn one_row(row: &str) -> Result<Catalogue, InversionError> {
+    let good = "ok,earth,Good,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me";
+    Catalogue::parse(&format!("{HEADER}\n{good}\n{row}\n"), "my.csv")
+}
+
+#[test]
+fn bad_catalogue_rows_are_clear_errors() {
+    let cases: [(&str, &str, &str); 9] = [
+        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,0,25,,,me", "omega_lo_deg", "`0`"),
+        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,20,95,,,me", "omega_hi_deg", "`95`"),
+        ("x,earth,X,riedel_spacing,uniform,-5,200,,,uniform,20,25,,,me", "spacing_lo_m", "`-5`"),
+        ("x,earth,X,riedel_spacing,uniform,0,200,,,uniform,20,25,,,me", "spacing_lo_m", "`0`"),
+        ("x,earth,X,riedel_spacing,uniform,300,200,,,uniform,20,25,,,me", "spacing_lo_m", "reversed"),
+        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,30,25,,,me", "omega_lo_deg", "reversed"),
+        ("x,vulcan,X,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me", "body", "`vulcan`"),
+        ("x,earth,X,riedel_spacing,uniform,NaN,200,,,uniform,20,25,,,me", "spacing_lo_m", "`NaN`"),
+        ("x,earth,X,riedel_spacing,normal,,,1000,,normal,,,20,1,me", "spacing_sd_m", "empty"),
+    ];
+    for (row, col, what) in cases {
+        let e = one_row(row).unwrap_err().to_string();
+        assert!(e.starts_with("my.csv, row 2 (line 3)"), "{e}");
+        assert!(e.contains(&format!("column `{col}`")), "{row}: {e}");
+        assert!(e.contains(what), "{row}: {e}");
+    }
+    let e = Catalogue::parse("id,body,name\nx,earth,X\n", "short.csv").unwrap_err();
+    assert_eq!(e.to_string(), "short.csv: missing column `measured`");
+    let e = one_row("ok,earth,Dup,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me").unwrap_err();
+    assert!(e.to_string().contains("duplicate id"), "{e}");
+    // Estimates keyed by an unknown system.
+    let e = Catalogue::paper()
+        .with_estimates("system_id,quantity,lo_m,hi_m\nnowhere,seismogenic_depth,1,2\n", "est.csv")
+        .unwrap_err();
+    assert!(e.to_string().contains("est.csv, row 1") && e.to_string().contains("`nowhere`"), "{e}");
+}
+
+#[test]
+fn the_built_in_catalogue_is_the_dataset_file() {
+    let on_disk = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/catalogue.csv"),
+    )
+    .unwrap();
+    assert_eq!(on_disk, riedel::inversion::catalogue::PAPER_CATALOGUE_CSV);
+    let c = Catalogue::paper();
+    assert!(c.systems.iter().all(|s| !s.section.is_empty() && !s.source.is_empty()));
+    assert_eq!(c.systems.iter().filter(|s| s.section.contains("Table 3")).count(), 6);
+}
+
+// ---- command line ----
+
+fn riedel(dir: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_riedel"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run riedel")
+}
+
+#[test]
+fn cli_thickness_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = riedel(dir.path(), &["thickness", "--spacing", "5330", "--omega-deg", "15:18", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["thickness_min"].as_f64().unwrap() - 6205.15).abs() < 0.01);
+    assert!((v["thickness_max"].as_f64().unwrap() - 9202.50).abs() < 0.01);
+    assert!(v.get("quantiles").is_none());
+
+    // km in, km out.
+    let out = riedel(dir.path(), &["thickness", "--spacing", "3:4", "--omega-deg", "22", "--unit", "km", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["thickness_min"].as_f64().unwrap() - 2.1119).abs() < 1e-4);
+    assert_eq!(v["unit"], "km");
+
+    // A fit with a bootstrap adds quantiles.
+    let fit = dir.path().join("fit.json");
+    std::fs::write(&fit, serde_json::to_string(&fit_with_ensemble(30, true)).unwrap()).unwrap();
+    let out = riedel(
+        dir.path(),
+        &["thickness", "--spacing", "3000", "--omega-deg", "22", "--law", "fit.json", "--json", "--samples", "2000"],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let q = &v["quantiles"];
+    assert!(q["p2_5"].as_f64().unwrap() < q["p50"].as_f64().unwrap());
+    assert!(q["p50"].as_f64().unwrap() < q["p97_5"].as_f64().unwrap());
+}
+
+#[test]
+fn cli_thickness_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, msg) in [
+        (["--spacing", "5330", "--omega-deg", "95"], "95° is outside (0°, 90°)"),
+        (["--spacing", "5330", "--omega-deg", "0:10"], "0° is outside (0°, 90°)"),
+        (["--spacing", "0", "--omega-deg", "10"], "spacing must be > 0"),
+        (["--spacing", "5:3", "--omega-deg", "10"], "reversed range"),
+        (["--spacing", "abc", "--omega-deg", "10"], "`abc` is not a number"),
+    ] {
+        let mut a = vec!["thickness"];
+        a.extend(args);
+        let out = riedel(dir.path(), &a);
+        assert_eq!(out.status.code(), Some(1), "{a:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(msg), "{a:?}: {err}");
+    }
+}
+
+#[test]
+fn cli_invert_writes_the_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = riedel(dir.path(), &["-q", "invert", "--samples", "4000", "--seed", "3"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("not reproduced: johnson_homestead_valleys"), "{stdout}");
+    let reports = dir.path().join("reports");
+
+    let mut rdr = csv::Reader::from_path(reports.join("thickness.csv")).unwrap();
+    let h = rdr.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 13);
+    let flagged: Vec<&str> =
+        rows.iter().filter(|r| &r[col("reproduced")] == "false").map(|r| r.get(0).unwrap()).collect();
+    assert_eq!(flagged, ["johnson_homestead_valleys", "memnonia", "europa"]);
+    let mem = rows.iter().find(|r| &r[0] == "memnonia").unwrap();
+    assert!(mem[col("discrepancy")].contains("ours 56025 m, paper 72000 m"), "{mem:?}");
+    assert_eq!(&mem[col("interval_lo_m")], "56025.3");
+    assert!(mem[col("independent_estimates")].contains("Andrews-Hanna"));
+    for r in &rows {
+        let lo: f64 = r[col("band_p2_5_m")].parse().unwrap();
+        let hi: f64 = r[col("band_p97_5_m")].parse().unwrap();
+        assert!(lo > 0.0 && lo <= hi && hi.is_finite(), "{r:?}");
+    }
+
+    let t3 = std::fs::read_to_string(reports.join("table3_reproduction.csv")).unwrap();
+    assert_eq!(t3.lines().count(), 7, "{t3}");
+    assert!(t3.contains("Hector Mine,10.25,2.71,20.0,6.77-11.63 km,6.767,11.632"), "{t3}");
+
+    let svg = std::fs::read_to_string(reports.join("thickness_bands.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("valid XML");
+    let texts: Vec<&str> =
+        doc.descendants().filter(|n| n.has_tag_name("text")).filter_map(|n| n.text()).collect();
+    for label in ["Earth", "Mars", "Enceladus", "Ganymede", "Europa", "Hector Mine", "Anshar Sulcus"] {
+        assert!(texts.iter().any(|t| t.contains(label)), "no label {label}");
+    }
+    assert!(texts.iter().any(|t| t.contains("log scale")));
+
+    // Same seed, same files.
+    let again = riedel(dir.path(), &["-q", "invert", "--samples", "4000", "--seed", "3", "--out-dir", "again"]);
+    assert!(again.status.success());
+    assert_eq!(
+        std::fs::read(reports.join("thickness.csv")).unwrap(),
+        std::fs::read(dir.path().join("again/thickness.csv")).unwrap()
+    );
+}
+
+#[test]
+fn cli_invert_user_catalogue() {
+    let dir = tempfile::tempdir().unwrap();
+    let cat = format!(
+        "{HEADER},paper_lo_m,paper_hi_m,paper_printed\nmine,mars,My fault,riedel_spacing,uniform,2000,3000,,,uniform,20,24,,,field notes,,,\n"
+    );
+    std::fs::write(dir.path().join("mine.csv"), &cat).unwrap();
+    std::fs::write(
+        dir.path().join("est.csv"),
+        "system_id,quantity,lo_m,hi_m,method,source,section,notes\nmine,seismogenic_depth,1500,2500,,me,,\n",
+    )
+    .unwrap();
+    let out = riedel(
+        dir.path(),
+        &["-q", "invert", "--catalogue", "mine.csv", "--estimates", "est.csv", "--samples", "1000", "--out-dir", "o"],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("o/thickness.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2);
+    assert!(csv.contains("mine,mars,My fault"));
+    // No Table 3 rows: a header alone.
+    let t3 = std::fs::read_to_string(dir.path().join("o/table3_reproduction.csv")).unwrap();
+    assert_eq!(t3.lines().count(), 1);
+
+    // A bad row names the file, row, column and value; exit status 1.
+    std::fs::write(
+        dir.path().join("bad.csv"),
+        format!("{HEADER}\nbad,earth,Bad,riedel_spacing,uniform,2000,3000,,,uniform,20,95,,,me\n"),
+    )
+    .unwrap();
+    let out = riedel(dir.path(), &["invert", "--catalogue", "bad.csv"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.csv, row 1 (line 2), column `omega_hi_deg`, value `95`"), "{err}");
+    // --fit and --law conflict (usage error, exit 2).
+    let out = riedel(dir.path(), &["invert", "--fit", "f.json", "--law", "paper"]);
+    assert_eq!(out.status.code(), Some(2));
+}
