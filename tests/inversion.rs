@@ -18,7 +18,9 @@ fn paper_results(n: usize) -> Vec<SystemResult> {
 }
 
 fn find<'a>(rs: &'a [SystemResult], id: &str) -> &'a SystemResult {
-    rs.iter().find(|r| r.system.id == id).unwrap_or_else(|| panic!("no system {id}"))
+    rs.iter()
+        .find(|r| r.system.id == id)
+        .unwrap_or_else(|| panic!("no system {id}"))
 }
 
 /// Interval mode against every range the paper prints. `ours` are the values with the published
@@ -31,16 +33,44 @@ fn interval_mode_reproduces_the_printed_ranges() {
     let cases: [(&str, f64, f64, f64, f64, bool); 13] = [
         ("greendale_east", 6250.0, 9200.0, 6205.2, 9202.5, true),
         ("greendale_west", 2360.0, 3400.0, 2359.5, 3401.6, true),
-        ("johnson_homestead_valleys", 12700.0, 14600.0, 12741.7, 14008.9, false),
+        (
+            "johnson_homestead_valleys",
+            12700.0,
+            14600.0,
+            12741.7,
+            14008.9,
+            false,
+        ),
         ("hector_mine", 6770.0, 11630.0, 6767.5, 11632.2, true),
         ("superstition_hills", 7700.0, 8960.0, 7718.9, 8975.4, true),
         ("zirkhu", 24170.0, 44900.0, 24171.7, 44890.2, true),
         ("luzon", 36410.0, 60350.0, 36416.5, 60354.6, true),
         ("gobi_altay", 14000.0, 29000.0, 14052.2, 29087.3, true),
         ("memnonia", 72000.0, 101000.0, 56025.3, 138740.9, false),
-        ("enceladus_tiger_stripes", 11000.0, 14000.0, 10980.6, 14117.9, true),
-        ("ganymede_transitional", 2100.0, 2800.0, 2111.9, 2815.8, true),
-        ("ganymede_anshar_sulcus", 1800.0, 2200.0, 1813.5, 2176.2, true),
+        (
+            "enceladus_tiger_stripes",
+            11000.0,
+            14000.0,
+            10980.6,
+            14117.9,
+            true,
+        ),
+        (
+            "ganymede_transitional",
+            2100.0,
+            2800.0,
+            2111.9,
+            2815.8,
+            true,
+        ),
+        (
+            "ganymede_anshar_sulcus",
+            1800.0,
+            2200.0,
+            1813.5,
+            2176.2,
+            true,
+        ),
         ("europa", 2200.0, 3600.0, 1449.3, 3644.3, false),
     ];
     assert_eq!(rs.len(), cases.len());
@@ -48,18 +78,35 @@ fn interval_mode_reproduces_the_printed_ranges() {
         let r = find(&rs, id);
         let p = r.system.paper.as_ref().unwrap();
         assert_eq!((p.lo_m, p.hi_m), (plo, phi), "{id}: paper range");
-        assert!((r.interval.lo_m - lo).abs() < 1.0, "{id}: lo {} vs {lo}", r.interval.lo_m);
-        assert!((r.interval.hi_m - hi).abs() < 1.0, "{id}: hi {} vs {hi}", r.interval.hi_m);
+        assert!(
+            (r.interval.lo_m - lo).abs() < 1.0,
+            "{id}: lo {} vs {lo}",
+            r.interval.lo_m
+        );
+        assert!(
+            (r.interval.hi_m - hi).abs() < 1.0,
+            "{id}: hi {} vs {hi}",
+            r.interval.hi_m
+        );
         let rep = r.reproduction.as_ref().unwrap();
         assert_eq!(rep.reproduced(), ok, "{id}: {rep:?}");
         assert_eq!(rep.discrepancy().is_empty(), ok, "{id}");
     }
     // The flags carry both numbers.
-    let jhv = find(&rs, "johnson_homestead_valleys").reproduction.as_ref().unwrap();
+    let jhv = find(&rs, "johnson_homestead_valleys")
+        .reproduction
+        .as_ref()
+        .unwrap();
     assert!(jhv.lo.reproduced && !jhv.hi.reproduced);
-    assert_eq!(jhv.discrepancy(), "upper bound: ours 14009 m, paper 14600 m (-4.0 %)");
+    assert_eq!(
+        jhv.discrepancy(),
+        "upper bound: ours 14009 m, paper 14600 m (-4.0 %)"
+    );
     let eu = find(&rs, "europa").reproduction.as_ref().unwrap();
-    assert!(!eu.lo.reproduced && eu.hi.reproduced, "Europa: only the lower bound differs");
+    assert!(
+        !eu.lo.reproduced && eu.hi.reproduced,
+        "Europa: only the lower bound differs"
+    );
     assert!(eu.discrepancy().contains("ours 1449 m, paper 2200 m"));
     let mem = find(&rs, "memnonia").reproduction.as_ref().unwrap();
     assert!(!mem.lo.reproduced && !mem.hi.reproduced);
@@ -74,7 +121,10 @@ fn europa_printed_range_is_the_21_degree_column() {
         (21f64.to_radians(), 21f64.to_radians()),
     )
     .unwrap();
-    assert!((lo - 2186.6).abs() < 1.0 && (hi - 3644.3).abs() < 1.0, "{lo} {hi}");
+    assert!(
+        (lo - 2186.6).abs() < 1.0 && (hi - 3644.3).abs() < 1.0,
+        "{lo} {hi}"
+    );
 }
 
 /// ω fixed, S uniform on [a, b] → T uniform on [a/f, b/f]; quantiles within 5 Monte-Carlo sd.
@@ -95,10 +145,16 @@ fn band_of_uniform_spacing_at_fixed_angle_is_uniform() {
     )
     .unwrap();
     assert_eq!(bd.n_rejected, 0);
-    for (p, q) in riedel::inversion::QUANTILE_LEVELS.iter().zip(bd.quantiles.to_array()) {
+    for (p, q) in riedel::inversion::QUANTILE_LEVELS
+        .iter()
+        .zip(bd.quantiles.to_array())
+    {
         let exact = (a + p * (b - a)) / f;
         let sd = (b - a) / f * (p * (1.0 - p) / n as f64).sqrt();
-        assert!((q - exact).abs() < 5.0 * sd, "p = {p}: {q} vs {exact} (sd {sd})");
+        assert!(
+            (q - exact).abs() < 5.0 * sd,
+            "p = {p}: {q} vs {exact} (sd {sd})"
+        );
     }
 }
 
@@ -111,7 +167,10 @@ fn band_of_normal_spacing_at_fixed_angle_is_normal() {
     let n = 200_000;
     let opts = BandOptions::new(n, 9).unwrap();
     let bd = band(
-        &Dist::Normal { mean: mu, sd: sigma },
+        &Dist::Normal {
+            mean: mu,
+            sd: sigma,
+        },
         &Dist::Normal { mean: w, sd: 0.0 },
         &LawSource::Published,
         &opts,
@@ -121,23 +180,36 @@ fn band_of_normal_spacing_at_fixed_angle_is_normal() {
     .unwrap();
     let z = [-1.959964, -0.994458, 0.0, 0.994458, 1.959964];
     let phi = |z: f64| (-(z * z) / 2.0).exp() / (2.0 * std::f64::consts::PI).sqrt();
-    for ((p, zq), q) in riedel::inversion::QUANTILE_LEVELS.iter().zip(z).zip(bd.quantiles.to_array()) {
+    for ((p, zq), q) in riedel::inversion::QUANTILE_LEVELS
+        .iter()
+        .zip(z)
+        .zip(bd.quantiles.to_array())
+    {
         let exact = (mu + zq * sigma) / f;
         // sd of a sample quantile: sqrt(p(1−p)/n) / density
         let sd = (p * (1.0 - p) / n as f64).sqrt() * sigma / f / phi(zq);
-        assert!((q - exact).abs() < 5.0 * sd, "p = {p}: {q} vs {exact} (sd {sd})");
+        assert!(
+            (q - exact).abs() < 5.0 * sd,
+            "p = {p}: {q} vs {exact} (sd {sd})"
+        );
     }
 }
 
 #[test]
 fn band_is_monotone_in_spacing() {
-    let omega = Dist::Normal { mean: 18f64.to_radians(), sd: 1f64.to_radians() };
+    let omega = Dist::Normal {
+        mean: 18f64.to_radians(),
+        sd: 1f64.to_radians(),
+    };
     let opts = BandOptions::new(10_000, 2).unwrap();
     let mut prev: Option<[f64; 5]> = None;
     for k in 0..6 {
         let s0 = 1000.0 + 250.0 * k as f64;
         let q = band(
-            &Dist::Uniform { lo: s0, hi: s0 + 500.0 },
+            &Dist::Uniform {
+                lo: s0,
+                hi: s0 + 500.0,
+            },
             &omega,
             &LawSource::Published,
             &opts,
@@ -150,13 +222,23 @@ fn band_is_monotone_in_spacing() {
         if let Some(p) = prev {
             assert!(q.iter().zip(p).all(|(a, b)| *a > b), "{q:?} vs {p:?}");
         }
-        assert!(q.windows(2).all(|w| w[0] <= w[1]), "quantiles out of order: {q:?}");
+        assert!(
+            q.windows(2).all(|w| w[0] <= w[1]),
+            "quantiles out of order: {q:?}"
+        );
         prev = Some(q);
     }
 }
 
 fn replicate(index: usize, params: ArctanLaw, converged: bool) -> Replicate {
-    Replicate { index, params, converged, at_edge: false, rss: 0.1, iterations: 10 }
+    Replicate {
+        index,
+        params,
+        converged,
+        at_edge: false,
+        rss: 0.1,
+        iterations: 10,
+    }
 }
 
 /// A hand-made fit with a bootstrap ensemble around the published law.
@@ -165,13 +247,26 @@ fn fit_with_ensemble(n: usize, converged: bool) -> FitResult {
     let samples = (0..n)
         .map(|i| {
             let t = i as f64 / n as f64 - 0.5;
-            replicate(i, ArctanLaw { a: p.a * (1.0 + 0.2 * t), b: p.b * (1.0 - 0.1 * t), ..p }, converged)
+            replicate(
+                i,
+                ArctanLaw {
+                    a: p.a * (1.0 + 0.2 * t),
+                    b: p.b * (1.0 - 0.1 * t),
+                    ..p
+                },
+                converged,
+            )
         })
         .collect();
     FitResult {
         params: p,
         stderr: PerParam::default(),
-        free: PerParam { a: true, b: true, c: true, d: true },
+        free: PerParam {
+            a: true,
+            b: true,
+            c: true,
+            d: true,
+        },
         rss: 1.0,
         rmse: 0.1,
         r2: 0.9,
@@ -202,33 +297,63 @@ fn band_is_bit_identical_for_one_and_two_threads() {
     // Enough samples for several chunks per system.
     let opts = BandOptions::new(3 * riedel::inversion::band::CHUNK + 17, 42).unwrap();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| invert_catalogue(&cat, &law, &opts).unwrap())
     };
     let bits = |rs: &[SystemResult]| -> Vec<u64> {
         rs.iter()
-            .flat_map(|r| r.band.quantiles.to_array().into_iter().chain([r.band.n_rejected as f64]))
+            .flat_map(|r| {
+                r.band
+                    .quantiles
+                    .to_array()
+                    .into_iter()
+                    .chain([r.band.n_rejected as f64])
+            })
             .map(f64::to_bits)
             .collect()
     };
     assert_eq!(bits(&run(1)), bits(&run(2)));
     // And the raw samples too.
-    let s = Dist::Normal { mean: 5000.0, sd: 2000.0 };
+    let s = Dist::Normal {
+        mean: 5000.0,
+        sd: 2000.0,
+    };
     let w = Dist::Uniform { lo: 0.2, hi: 0.4 };
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let a = one.install(|| band_samples(&s, &w, &law, &opts, 1, "x").unwrap());
     let b = two.install(|| band_samples(&s, &w, &law, &opts, 1, "x").unwrap());
     assert_eq!(a.1, b.1);
-    assert!(a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits()));
+    assert!(
+        a.0.iter()
+            .zip(&b.0)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
 }
 
 #[test]
 fn a_bootstrap_ensemble_widens_the_band() {
     let opts = BandOptions::new(50_000, 4).unwrap();
-    let s = Dist::Uniform { lo: 3000.0, hi: 3000.0 };
-    let w = Dist::Uniform { lo: 22f64.to_radians(), hi: 22f64.to_radians() };
-    let fixed = band(&s, &w, &LawSource::Published, &opts, 0, "g").unwrap().quantiles;
+    let s = Dist::Uniform {
+        lo: 3000.0,
+        hi: 3000.0,
+    };
+    let w = Dist::Uniform {
+        lo: 22f64.to_radians(),
+        hi: 22f64.to_radians(),
+    };
+    let fixed = band(&s, &w, &LawSource::Published, &opts, 0, "g")
+        .unwrap()
+        .quantiles;
     assert_eq!(fixed.p2_5, fixed.p97_5, "no spread without an ensemble");
     let law = LawSource::from_fit(&fit_with_ensemble(40, true), "ens").unwrap();
     assert!(law.has_ensemble());
@@ -249,14 +374,20 @@ fn a_law_with_no_positive_thickness_is_an_error_not_a_negative_value() {
     // d shifted down: f(ω) < 0 at small angles.
     let law = LawSource::Fit {
         label: "shifted".into(),
-        point: ArctanLaw { d: 0.0, ..ArctanLaw::PUBLISHED },
+        point: ArctanLaw {
+            d: 0.0,
+            ..ArctanLaw::PUBLISHED
+        },
         ensemble: vec![],
     };
-    let err = invert_catalogue(&Catalogue::paper(), &law, &BandOptions::new(10, 1).unwrap())
-        .unwrap_err();
+    let err =
+        invert_catalogue(&Catalogue::paper(), &law, &BandOptions::new(10, 1).unwrap()).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, InversionError::Law { .. }), "{msg}");
-    assert!(msg.contains("greendale_east") && msg.contains("≤ 0"), "{msg}");
+    assert!(
+        msg.contains("greendale_east") && msg.contains("≤ 0"),
+        "{msg}"
+    );
     // Band mode on its own rejects the draws and gives up with a clear error.
     let e = band(
         &Dist::Uniform { lo: 1.0, hi: 2.0 },
@@ -280,15 +411,51 @@ fn one_row(row: &str) -> Result<Catalogue, InversionError> {
 #[test]
 fn bad_catalogue_rows_are_clear_errors() {
     let cases: [(&str, &str, &str); 9] = [
-        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,0,25,,,me", "omega_lo_deg", "`0`"),
-        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,20,95,,,me", "omega_hi_deg", "`95`"),
-        ("x,earth,X,riedel_spacing,uniform,-5,200,,,uniform,20,25,,,me", "spacing_lo_m", "`-5`"),
-        ("x,earth,X,riedel_spacing,uniform,0,200,,,uniform,20,25,,,me", "spacing_lo_m", "`0`"),
-        ("x,earth,X,riedel_spacing,uniform,300,200,,,uniform,20,25,,,me", "spacing_lo_m", "reversed"),
-        ("x,earth,X,riedel_spacing,uniform,100,200,,,uniform,30,25,,,me", "omega_lo_deg", "reversed"),
-        ("x,vulcan,X,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me", "body", "`vulcan`"),
-        ("x,earth,X,riedel_spacing,uniform,NaN,200,,,uniform,20,25,,,me", "spacing_lo_m", "`NaN`"),
-        ("x,earth,X,riedel_spacing,normal,,,1000,,normal,,,20,1,me", "spacing_sd_m", "empty"),
+        (
+            "x,earth,X,riedel_spacing,uniform,100,200,,,uniform,0,25,,,me",
+            "omega_lo_deg",
+            "`0`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,100,200,,,uniform,20,95,,,me",
+            "omega_hi_deg",
+            "`95`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,-5,200,,,uniform,20,25,,,me",
+            "spacing_lo_m",
+            "`-5`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,0,200,,,uniform,20,25,,,me",
+            "spacing_lo_m",
+            "`0`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,300,200,,,uniform,20,25,,,me",
+            "spacing_lo_m",
+            "reversed",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,100,200,,,uniform,30,25,,,me",
+            "omega_lo_deg",
+            "reversed",
+        ),
+        (
+            "x,vulcan,X,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me",
+            "body",
+            "`vulcan`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,uniform,NaN,200,,,uniform,20,25,,,me",
+            "spacing_lo_m",
+            "`NaN`",
+        ),
+        (
+            "x,earth,X,riedel_spacing,normal,,,1000,,normal,,,20,1,me",
+            "spacing_sd_m",
+            "empty",
+        ),
     ];
     for (row, col, what) in cases {
         let e = one_row(row).unwrap_err().to_string();
@@ -298,13 +465,20 @@ fn bad_catalogue_rows_are_clear_errors() {
     }
     let e = Catalogue::parse("id,body,name\nx,earth,X\n", "short.csv").unwrap_err();
     assert_eq!(e.to_string(), "short.csv: missing column `measured`");
-    let e = one_row("ok,earth,Dup,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me").unwrap_err();
+    let e =
+        one_row("ok,earth,Dup,riedel_spacing,uniform,100,200,,,uniform,20,25,,,me").unwrap_err();
     assert!(e.to_string().contains("duplicate id"), "{e}");
     // Estimates keyed by an unknown system.
     let e = Catalogue::paper()
-        .with_estimates("system_id,quantity,lo_m,hi_m\nnowhere,seismogenic_depth,1,2\n", "est.csv")
+        .with_estimates(
+            "system_id,quantity,lo_m,hi_m\nnowhere,seismogenic_depth,1,2\n",
+            "est.csv",
+        )
         .unwrap_err();
-    assert!(e.to_string().contains("est.csv, row 1") && e.to_string().contains("`nowhere`"), "{e}");
+    assert!(
+        e.to_string().contains("est.csv, row 1") && e.to_string().contains("`nowhere`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -315,8 +489,18 @@ fn the_built_in_catalogue_is_the_dataset_file() {
     .unwrap();
     assert_eq!(on_disk, riedel::inversion::catalogue::PAPER_CATALOGUE_CSV);
     let c = Catalogue::paper();
-    assert!(c.systems.iter().all(|s| !s.section.is_empty() && !s.source.is_empty()));
-    assert_eq!(c.systems.iter().filter(|s| s.section.contains("Table 3")).count(), 6);
+    assert!(
+        c.systems
+            .iter()
+            .all(|s| !s.section.is_empty() && !s.source.is_empty())
+    );
+    assert_eq!(
+        c.systems
+            .iter()
+            .filter(|s| s.section.contains("Table 3"))
+            .count(),
+        6
+    );
 }
 
 // ---- command line ----
@@ -332,27 +516,72 @@ fn riedel(dir: &Path, args: &[&str]) -> std::process::Output {
 #[test]
 fn cli_thickness_json() {
     let dir = tempfile::tempdir().unwrap();
-    let out = riedel(dir.path(), &["thickness", "--spacing", "5330", "--omega-deg", "15:18", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = riedel(
+        dir.path(),
+        &[
+            "thickness",
+            "--spacing",
+            "5330",
+            "--omega-deg",
+            "15:18",
+            "--json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!((v["thickness_min"].as_f64().unwrap() - 6205.15).abs() < 0.01);
     assert!((v["thickness_max"].as_f64().unwrap() - 9202.50).abs() < 0.01);
     assert!(v.get("quantiles").is_none());
 
     // km in, km out.
-    let out = riedel(dir.path(), &["thickness", "--spacing", "3:4", "--omega-deg", "22", "--unit", "km", "--json"]);
+    let out = riedel(
+        dir.path(),
+        &[
+            "thickness",
+            "--spacing",
+            "3:4",
+            "--omega-deg",
+            "22",
+            "--unit",
+            "km",
+            "--json",
+        ],
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!((v["thickness_min"].as_f64().unwrap() - 2.1119).abs() < 1e-4);
     assert_eq!(v["unit"], "km");
 
     // A fit with a bootstrap adds quantiles.
     let fit = dir.path().join("fit.json");
-    std::fs::write(&fit, serde_json::to_string(&fit_with_ensemble(30, true)).unwrap()).unwrap();
+    std::fs::write(
+        &fit,
+        serde_json::to_string(&fit_with_ensemble(30, true)).unwrap(),
+    )
+    .unwrap();
     let out = riedel(
         dir.path(),
-        &["thickness", "--spacing", "3000", "--omega-deg", "22", "--law", "fit.json", "--json", "--samples", "2000"],
+        &[
+            "thickness",
+            "--spacing",
+            "3000",
+            "--omega-deg",
+            "22",
+            "--law",
+            "fit.json",
+            "--json",
+            "--samples",
+            "2000",
+        ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let q = &v["quantiles"];
     assert!(q["p2_5"].as_f64().unwrap() < q["p50"].as_f64().unwrap());
@@ -363,11 +592,23 @@ fn cli_thickness_json() {
 fn cli_thickness_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     for (args, msg) in [
-        (["--spacing", "5330", "--omega-deg", "95"], "95° is outside (0°, 90°)"),
-        (["--spacing", "5330", "--omega-deg", "0:10"], "0° is outside (0°, 90°)"),
-        (["--spacing", "0", "--omega-deg", "10"], "spacing must be > 0"),
+        (
+            ["--spacing", "5330", "--omega-deg", "95"],
+            "95° is outside (0°, 90°)",
+        ),
+        (
+            ["--spacing", "5330", "--omega-deg", "0:10"],
+            "0° is outside (0°, 90°)",
+        ),
+        (
+            ["--spacing", "0", "--omega-deg", "10"],
+            "spacing must be > 0",
+        ),
         (["--spacing", "5:3", "--omega-deg", "10"], "reversed range"),
-        (["--spacing", "abc", "--omega-deg", "10"], "`abc` is not a number"),
+        (
+            ["--spacing", "abc", "--omega-deg", "10"],
+            "`abc` is not a number",
+        ),
     ] {
         let mut a = vec!["thickness"];
         a.extend(args);
@@ -381,10 +622,20 @@ fn cli_thickness_bad_input() {
 #[test]
 fn cli_invert_writes_the_reports() {
     let dir = tempfile::tempdir().unwrap();
-    let out = riedel(dir.path(), &["-q", "invert", "--samples", "4000", "--seed", "3"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = riedel(
+        dir.path(),
+        &["-q", "invert", "--samples", "4000", "--seed", "3"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("not reproduced: johnson_homestead_valleys"), "{stdout}");
+    assert!(
+        stdout.contains("not reproduced: johnson_homestead_valleys"),
+        "{stdout}"
+    );
     let reports = dir.path().join("reports");
 
     let mut rdr = csv::Reader::from_path(reports.join("thickness.csv")).unwrap();
@@ -392,11 +643,17 @@ fn cli_invert_writes_the_reports() {
     let col = |name: &str| h.iter().position(|c| c == name).unwrap();
     let rows: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
     assert_eq!(rows.len(), 13);
-    let flagged: Vec<&str> =
-        rows.iter().filter(|r| &r[col("reproduced")] == "false").map(|r| r.get(0).unwrap()).collect();
+    let flagged: Vec<&str> = rows
+        .iter()
+        .filter(|r| &r[col("reproduced")] == "false")
+        .map(|r| r.get(0).unwrap())
+        .collect();
     assert_eq!(flagged, ["johnson_homestead_valleys", "memnonia", "europa"]);
     let mem = rows.iter().find(|r| &r[0] == "memnonia").unwrap();
-    assert!(mem[col("discrepancy")].contains("ours 56025 m, paper 72000 m"), "{mem:?}");
+    assert!(
+        mem[col("discrepancy")].contains("ours 56025 m, paper 72000 m"),
+        "{mem:?}"
+    );
     assert_eq!(&mem[col("interval_lo_m")], "56025.3");
     assert!(mem[col("independent_estimates")].contains("Andrews-Hanna"));
     for r in &rows {
@@ -407,19 +664,45 @@ fn cli_invert_writes_the_reports() {
 
     let t3 = std::fs::read_to_string(reports.join("table3_reproduction.csv")).unwrap();
     assert_eq!(t3.lines().count(), 7, "{t3}");
-    assert!(t3.contains("Hector Mine,10.25,2.71,20.0,6.77-11.63 km,6.767,11.632"), "{t3}");
+    assert!(
+        t3.contains("Hector Mine,10.25,2.71,20.0,6.77-11.63 km,6.767,11.632"),
+        "{t3}"
+    );
 
     let svg = std::fs::read_to_string(reports.join("thickness_bands.svg")).unwrap();
     let doc = roxmltree::Document::parse(&svg).expect("valid XML");
-    let texts: Vec<&str> =
-        doc.descendants().filter(|n| n.has_tag_name("text")).filter_map(|n| n.text()).collect();
-    for label in ["Earth", "Mars", "Enceladus", "Ganymede", "Europa", "Hector Mine", "Anshar Sulcus"] {
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .collect();
+    for label in [
+        "Earth",
+        "Mars",
+        "Enceladus",
+        "Ganymede",
+        "Europa",
+        "Hector Mine",
+        "Anshar Sulcus",
+    ] {
         assert!(texts.iter().any(|t| t.contains(label)), "no label {label}");
     }
     assert!(texts.iter().any(|t| t.contains("log scale")));
 
     // Same seed, same files.
-    let again = riedel(dir.path(), &["-q", "invert", "--samples", "4000", "--seed", "3", "--out-dir", "again"]);
+    let again = riedel(
+        dir.path(),
+        &[
+            "-q",
+            "invert",
+            "--samples",
+            "4000",
+            "--seed",
+            "3",
+            "--out-dir",
+            "again",
+        ],
+    );
     assert!(again.status.success());
     assert_eq!(
         std::fs::read(reports.join("thickness.csv")).unwrap(),
@@ -441,9 +724,24 @@ fn cli_invert_user_catalogue() {
     .unwrap();
     let out = riedel(
         dir.path(),
-        &["-q", "invert", "--catalogue", "mine.csv", "--estimates", "est.csv", "--samples", "1000", "--out-dir", "o"],
+        &[
+            "-q",
+            "invert",
+            "--catalogue",
+            "mine.csv",
+            "--estimates",
+            "est.csv",
+            "--samples",
+            "1000",
+            "--out-dir",
+            "o",
+        ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let csv = std::fs::read_to_string(dir.path().join("o/thickness.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2);
     assert!(csv.contains("mine,mars,My fault"));
@@ -460,7 +758,10 @@ fn cli_invert_user_catalogue() {
     let out = riedel(dir.path(), &["invert", "--catalogue", "bad.csv"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.csv, row 1 (line 2), column `omega_hi_deg`, value `95`"), "{err}");
+    assert!(
+        err.contains("bad.csv, row 1 (line 2), column `omega_hi_deg`, value `95`"),
+        "{err}"
+    );
     // --fit and --law conflict (usage error, exit 2).
     let out = riedel(dir.path(), &["invert", "--fit", "f.json", "--law", "paper"]);
     assert_eq!(out.status.code(), Some(2));

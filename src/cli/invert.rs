@@ -52,9 +52,8 @@ pub struct InvertArgs {
 /// Load a catalogue and its independent estimates. `None` for the catalogue means the paper's
 /// (with the paper's estimates unless `estimates` names another file).
 pub fn load_catalogue(catalogue: Option<&Path>, estimates: Option<&Path>) -> Result<Catalogue> {
-    let read = |p: &Path| {
-        fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
-    };
+    let read =
+        |p: &Path| fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()));
     let cat = match catalogue {
         Some(p) => Catalogue::parse(&read(p)?, &p.display().to_string())?,
         None => Catalogue::parse(PAPER_CATALOGUE_CSV, "datasets/catalogue.csv (built in)")?,
@@ -70,13 +69,20 @@ pub fn load_catalogue(catalogue: Option<&Path>, estimates: Option<&Path>) -> Res
 }
 
 /// The files [`write_invert_outputs`] writes, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 3] =
-    ["thickness.csv", "table3_reproduction.csv", "thickness_bands.svg"];
+pub const OUTPUT_FILES: [&str; 3] = [
+    "thickness.csv",
+    "table3_reproduction.csv",
+    "thickness_bands.svg",
+];
 
 /// Write `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` into `out_dir`
 /// (created if missing; each file written atomically). Returns the paths written.
 pub fn write_invert_outputs(results: &[SystemResult], out_dir: &Path) -> Result<Vec<PathBuf>> {
-    let texts = [thickness_csv(results)?, table3_csv(results)?, thickness_bands_svg(results)?];
+    let texts = [
+        thickness_csv(results)?,
+        table3_csv(results)?,
+        thickness_bands_svg(results)?,
+    ];
     let mut paths = Vec::new();
     for (name, text) in OUTPUT_FILES.iter().zip(texts) {
         let p = out_dir.join(name);
@@ -111,7 +117,11 @@ pub fn summary_table(results: &[SystemResult]) -> String {
             format!("{:.2}–{:.2}", km(r.interval.lo_m), km(r.interval.hi_m)),
             paper,
             ok,
-            format!("{:.2}–{:.2}", km(r.band.quantiles.p2_5), km(r.band.quantiles.p97_5)),
+            format!(
+                "{:.2}–{:.2}",
+                km(r.band.quantiles.p2_5),
+                km(r.band.quantiles.p97_5)
+            ),
             r.band.n_rejected
         ));
     }

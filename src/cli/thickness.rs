@@ -114,8 +114,12 @@ pub fn load_law(spec: &str) -> Result<LawSource> {
 pub fn load_fit(path: &Path) -> Result<LawSource> {
     let text =
         fs::read_to_string(path).with_context(|| format!("cannot read fit {}", path.display()))?;
-    let fit = FitResult::from_json(&text)
-        .with_context(|| format!("{} is not a fit JSON written by `riedel fit`", path.display()))?;
+    let fit = FitResult::from_json(&text).with_context(|| {
+        format!(
+            "{} is not a fit JSON written by `riedel fit`",
+            path.display()
+        )
+    })?;
     Ok(LawSource::from_fit(&fit, path.display().to_string())?)
 }
 
@@ -157,7 +161,10 @@ pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
     let w = parse_range("--omega-deg", &args.omega_deg)?;
     for v in [w.0, w.1] {
         if !(v > 0.0 && v < 90.0) {
-            bail!("--omega-deg {}: twist angle {v}° is outside (0°, 90°)", args.omega_deg);
+            bail!(
+                "--omega-deg {}: twist angle {v}° is outside (0°, 90°)",
+                args.omega_deg
+            );
         }
     }
     let law = load_law(&args.law)?;
@@ -200,7 +207,11 @@ pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
 }
 
 fn fmt_len(v: f64) -> String {
-    if v.abs() >= 100.0 { format!("{v:.0}") } else { format!("{v:.3}") }
+    if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.3}")
+    }
 }
 
 /// Run `riedel thickness`.

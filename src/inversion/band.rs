@@ -54,7 +54,10 @@ pub struct BandOptions {
 
 impl Default for BandOptions {
     fn default() -> Self {
-        BandOptions { n_samples: 100_000, seed: 1 }
+        BandOptions {
+            n_samples: 100_000,
+            seed: 1,
+        }
     }
 }
 
@@ -92,7 +95,13 @@ impl Quantiles {
     /// Every value multiplied by `k`.
     pub fn scaled(&self, k: f64) -> Quantiles {
         let a = self.to_array().map(|v| v * k);
-        Quantiles { p2_5: a[0], p16: a[1], p50: a[2], p84: a[3], p97_5: a[4] }
+        Quantiles {
+            p2_5: a[0],
+            p16: a[1],
+            p50: a[2],
+            p84: a[3],
+            p97_5: a[4],
+        }
     }
 }
 
@@ -133,7 +142,11 @@ fn fill_chunk(
         *t = loop {
             let s = draw(spacing, &mut r);
             let w = draw(omega, &mut r);
-            let l = if laws.len() == 1 { &laws[0] } else { &laws[r.random_range(0..laws.len())] };
+            let l = if laws.len() == 1 {
+                &laws[0]
+            } else {
+                &laws[r.random_range(0..laws.len())]
+            };
             if s > 0.0 && w > 0.0 && w < FRAC_PI_2 {
                 let ratio = l.eval(w);
                 if ratio > 0.0 {
@@ -197,7 +210,11 @@ pub fn band(
     what: &str,
 ) -> Result<Band, InversionError> {
     let (mut xs, n_rejected) = band_samples(spacing, omega, law, opts, stream, what)?;
-    Ok(Band { quantiles: quantiles(&mut xs), n_samples: xs.len(), n_rejected })
+    Ok(Band {
+        quantiles: quantiles(&mut xs),
+        n_samples: xs.len(),
+        n_rejected,
+    })
 }
 
 /// Type-7 quantiles of `xs` at [`QUANTILE_LEVELS`]; reorders `xs` (selection, O(n) per level).
@@ -216,7 +233,13 @@ pub fn quantiles(xs: &mut [f64]) -> Quantiles {
             lo
         }
     });
-    Quantiles { p2_5: q[0], p16: q[1], p50: q[2], p84: q[3], p97_5: q[4] }
+    Quantiles {
+        p2_5: q[0],
+        p16: q[1],
+        p50: q[2],
+        p84: q[3],
+        p97_5: q[4],
+    }
 }
 
 #[cfg(test)]
@@ -237,8 +260,14 @@ mod tests {
     #[test]
     fn normal_tail_below_zero_is_rejected_and_counted() {
         // ω ~ N(2°, 2°): about 16 % of the draws fall at ω ≤ 0 and must be redrawn.
-        let omega = Dist::Normal { mean: 2f64.to_radians(), sd: 2f64.to_radians() };
-        let s = Dist::Uniform { lo: 1000.0, hi: 1000.0 };
+        let omega = Dist::Normal {
+            mean: 2f64.to_radians(),
+            sd: 2f64.to_radians(),
+        };
+        let s = Dist::Uniform {
+            lo: 1000.0,
+            hi: 1000.0,
+        };
         let opts = BandOptions::new(20_000, 3).unwrap();
         let (xs, rej) = band_samples(&s, &omega, &LawSource::Published, &opts, 0, "t").unwrap();
         assert!(xs.iter().all(|t| t.is_finite() && *t > 0.0));

@@ -51,8 +51,16 @@ pub const OPTIONAL_COLUMNS: [&str; 7] = [
 ];
 
 /// Columns of the independent-estimates CSV (`source`, `section`, `method` and `notes` may be empty).
-pub const ESTIMATE_COLUMNS: [&str; 8] =
-    ["system_id", "quantity", "lo_m", "hi_m", "method", "source", "section", "notes"];
+pub const ESTIMATE_COLUMNS: [&str; 8] = [
+    "system_id",
+    "quantity",
+    "lo_m",
+    "hi_m",
+    "method",
+    "source",
+    "section",
+    "notes",
+];
 
 /// Planetary body of a system. The list is closed so that a typo is an error; extend it here.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -135,7 +143,9 @@ impl Body {
     }
 
     fn parse(s: &str) -> Option<Body> {
-        Body::ALL.into_iter().find(|b| b.as_str() == s.to_ascii_lowercase())
+        Body::ALL
+            .into_iter()
+            .find(|b| b.as_str() == s.to_ascii_lowercase())
     }
 }
 
@@ -200,8 +210,14 @@ impl Dist {
     /// The same distribution with every value multiplied by `k` (> 0), e.g. a unit conversion.
     pub fn scaled(&self, k: f64) -> Dist {
         match *self {
-            Dist::Uniform { lo, hi } => Dist::Uniform { lo: lo * k, hi: hi * k },
-            Dist::Normal { mean, sd } => Dist::Normal { mean: mean * k, sd: sd * k },
+            Dist::Uniform { lo, hi } => Dist::Uniform {
+                lo: lo * k,
+                hi: hi * k,
+            },
+            Dist::Normal { mean, sd } => Dist::Normal {
+                mean: mean * k,
+                sd: sd * k,
+            },
         }
     }
 }
@@ -310,7 +326,11 @@ struct Row<'a> {
 
 impl Row<'_> {
     fn get(&self, col: &str) -> &str {
-        self.cols.get(col).and_then(|&i| self.rec.get(i)).map(str::trim).unwrap_or("")
+        self.cols
+            .get(col)
+            .and_then(|&i| self.rec.get(i))
+            .map(str::trim)
+            .unwrap_or("")
     }
 
     fn err(&self, col: &str, reason: impl Into<String>) -> InversionError {
@@ -346,7 +366,8 @@ impl Row<'_> {
     }
 
     fn num(&self, col: &str) -> Result<f64, InversionError> {
-        self.opt_num(col)?.ok_or_else(|| self.err(col, "must not be empty"))
+        self.opt_num(col)?
+            .ok_or_else(|| self.err(col, "must not be empty"))
     }
 
     fn must_be_empty(&self, col: &str, why: &str) -> Result<(), InversionError> {
@@ -407,7 +428,10 @@ fn parse_dist(row: &Row, prefix: &str, unit: &str, q: Quantity) -> Result<Dist, 
             if let Quantity::Spacing = q
                 && mean - sd <= 0.0
             {
-                return Err(row.err(&sd_c, "mean − sd must be > 0 (interval mode uses mean ± sd)"));
+                return Err(row.err(
+                    &sd_c,
+                    "mean − sd must be > 0 (interval mode uses mean ± sd)",
+                ));
             }
             if let Quantity::Angle = q
                 && !(mean - sd > 0.0 && mean + sd < 90.0)
@@ -452,10 +476,16 @@ fn parse_paper(row: &Row) -> Result<Option<PaperRange>, InversionError> {
                 return Err(row.err("paper_lo_m", "thickness must be > 0"));
             }
             if lo > hi {
-                return Err(row.err("paper_lo_m", format!("reversed range: paper_lo_m > paper_hi_m ({hi})")));
+                return Err(row.err(
+                    "paper_lo_m",
+                    format!("reversed range: paper_lo_m > paper_hi_m ({hi})"),
+                ));
             }
             let (plo, phi, lr, hr) = parse_printed(printed).ok_or_else(|| {
-                row.err("paper_printed", "expected `LO-HI m` or `LO-HI km`, e.g. `6.77-11.63 km`")
+                row.err(
+                    "paper_printed",
+                    "expected `LO-HI m` or `LO-HI km`, e.g. `6.77-11.63 km`",
+                )
             })?;
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
             if !close(plo, lo) || !close(phi, hi) {
@@ -489,7 +519,11 @@ fn reader(text: &str) -> csv::Reader<&[u8]> {
 
 fn csv_err(origin: &str, e: csv::Error) -> InversionError {
     let line = e.position().map(|p| p.line()).unwrap_or(0);
-    InversionError::Csv { origin: origin.to_string(), line, message: e.to_string() }
+    InversionError::Csv {
+        origin: origin.to_string(),
+        line,
+        message: e.to_string(),
+    }
 }
 
 fn header_map(
@@ -541,7 +575,13 @@ impl Catalogue {
         for (i, rec) in rdr.records().enumerate() {
             let rec = rec.map_err(|e| csv_err(origin, e))?;
             let line = rec.position().map(|p| p.line()).unwrap_or(0);
-            let row = Row { origin, row: i as u64 + 1, line, cols: &cols, rec: &rec };
+            let row = Row {
+                origin,
+                row: i as u64 + 1,
+                line,
+                cols: &cols,
+                rec: &rec,
+            };
             let id = row.text("id")?;
             if systems.iter().any(|s| s.id == id) {
                 return Err(row.err("id", "duplicate id"));
@@ -549,12 +589,17 @@ impl Catalogue {
             let body_s = row.text("body")?;
             let body = Body::parse(&body_s).ok_or_else(|| {
                 let names: Vec<&str> = Body::ALL.iter().map(|b| b.as_str()).collect();
-                row.err("body", format!("unknown body; expected one of {}", names.join(", ")))
+                row.err(
+                    "body",
+                    format!("unknown body; expected one of {}", names.join(", ")),
+                )
             })?;
             let measured = match row.get("measured") {
                 "riedel_spacing" => Measured::RiedelSpacing,
                 "segment_length" => Measured::SegmentLength,
-                _ => return Err(row.err("measured", "expected `riedel_spacing` or `segment_length`")),
+                _ => {
+                    return Err(row.err("measured", "expected `riedel_spacing` or `segment_length`"));
+                }
             };
             let spacing = parse_dist(&row, "spacing", "m", Quantity::Spacing)?;
             let omega_deg = parse_dist(&row, "omega", "deg", Quantity::Angle)?;
@@ -580,7 +625,9 @@ impl Catalogue {
             });
         }
         if systems.is_empty() {
-            return Err(InversionError::Empty { origin: origin.to_string() });
+            return Err(InversionError::Empty {
+                origin: origin.to_string(),
+            });
         }
         debug_assert!(systems.iter().all(|s| s.omega.ends().1 < FRAC_PI_2));
         Ok(Catalogue { systems })
@@ -594,7 +641,13 @@ impl Catalogue {
         for (i, rec) in rdr.records().enumerate() {
             let rec = rec.map_err(|e| csv_err(origin, e))?;
             let line = rec.position().map(|p| p.line()).unwrap_or(0);
-            let row = Row { origin, row: i as u64 + 1, line, cols: &cols, rec: &rec };
+            let row = Row {
+                origin,
+                row: i as u64 + 1,
+                line,
+                cols: &cols,
+                rec: &rec,
+            };
             let id = row.text("system_id")?;
             let Some(sys) = self.systems.iter_mut().find(|s| s.id == id) else {
                 return Err(row.err("system_id", "no system with this id in the catalogue"));
@@ -635,7 +688,13 @@ mod tests {
         let c = Catalogue::paper();
         assert_eq!(c.systems.len(), 13);
         let ge = c.get("greendale_east").unwrap();
-        assert_eq!(ge.spacing, Dist::Uniform { lo: 5330.0, hi: 5330.0 });
+        assert_eq!(
+            ge.spacing,
+            Dist::Uniform {
+                lo: 5330.0,
+                hi: 5330.0
+            }
+        );
         assert_eq!(ge.estimates.len(), 2);
         let p = ge.paper.as_ref().unwrap();
         assert_eq!((p.lo_m, p.hi_m), (6250.0, 9200.0));
@@ -647,11 +706,17 @@ mod tests {
 
     #[test]
     fn printed_ranges_parse() {
-        assert_eq!(parse_printed("6.77-11.63 km"), Some((6770.0, 11630.0, 10.0, 10.0)));
+        assert_eq!(
+            parse_printed("6.77-11.63 km"),
+            Some((6770.0, 11630.0, 10.0, 10.0))
+        );
         let (lo, hi, lr, hr) = parse_printed("24.17–44.9 km").unwrap();
         assert!((lo - 24170.0).abs() < 1e-9 && (hi - 44900.0).abs() < 1e-9);
         assert!((lr - 10.0).abs() < 1e-9 && (hr - 100.0).abs() < 1e-9);
-        assert_eq!(parse_printed("6250-9200 m"), Some((6250.0, 9200.0, 1.0, 1.0)));
+        assert_eq!(
+            parse_printed("6250-9200 m"),
+            Some((6250.0, 9200.0, 1.0, 1.0))
+        );
         assert_eq!(parse_printed("6250-9200 ft"), None);
     }
 }

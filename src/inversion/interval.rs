@@ -21,8 +21,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::catalogue::{IntervalRule, PaperRange, System};
 use super::InversionError;
+use super::catalogue::{IntervalRule, PaperRange, System};
 use crate::law::{ArctanLaw, LawError};
 
 /// Relative tolerance on a printed bound, on top of its printed precision; see the module docs.
@@ -67,8 +67,10 @@ pub fn interval(system: &System, law: &ArctanLaw) -> Result<Interval, InversionE
         IntervalRule::Box => system.omega.ends(),
         IntervalRule::MeanAngle => (system.omega.centre(), system.omega.centre()),
     };
-    let (lo_m, hi_m) = thickness_interval(law, s, w)
-        .map_err(|source| InversionError::Law { system: system.id.clone(), source })?;
+    let (lo_m, hi_m) = thickness_interval(law, s, w).map_err(|source| InversionError::Law {
+        system: system.id.clone(),
+        source,
+    })?;
     Ok(Interval { lo_m, hi_m })
 }
 
@@ -91,7 +93,12 @@ impl BoundCheck {
         // A hair of slack so that an exact half-unit tie (e.g. 2.15 vs 2.1) is not decided by
         // the last bit of a binary fraction.
         let reproduced = (ours_m - paper_m).abs() <= tol * (1.0 + 1e-9);
-        BoundCheck { ours_m, paper_m, rel_diff: (ours_m - paper_m) / paper_m, reproduced }
+        BoundCheck {
+            ours_m,
+            paper_m,
+            rel_diff: (ours_m - paper_m) / paper_m,
+            reproduced,
+        }
     }
 }
 
@@ -143,10 +150,16 @@ mod tests {
     #[test]
     fn corners_of_a_box() {
         let law = ArctanLaw::PUBLISHED;
-        let (lo, hi) =
-            thickness_interval(&law, (5330.0, 5330.0), (15f64.to_radians(), 18f64.to_radians()))
-                .unwrap();
-        assert!((lo - 6205.15).abs() < 0.01 && (hi - 9202.50).abs() < 0.01, "{lo} {hi}");
+        let (lo, hi) = thickness_interval(
+            &law,
+            (5330.0, 5330.0),
+            (15f64.to_radians(), 18f64.to_radians()),
+        )
+        .unwrap();
+        assert!(
+            (lo - 6205.15).abs() < 0.01 && (hi - 9202.50).abs() < 0.01,
+            "{lo} {hi}"
+        );
         assert!(thickness_interval(&law, (1.0, 2.0), (0.0, 0.1)).is_err());
         let shifted = ArctanLaw { d: 0.0, ..law };
         assert!(matches!(

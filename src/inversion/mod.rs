@@ -40,9 +40,9 @@ pub mod band;
 pub mod catalogue;
 pub mod interval;
 
-pub use band::{Band, BandOptions, Quantiles, QUANTILE_LEVELS};
+pub use band::{Band, BandOptions, QUANTILE_LEVELS, Quantiles};
 pub use catalogue::{Body, Catalogue, Dist, IndependentEstimate, IntervalRule, Measured, System};
-pub use interval::{Interval, Reproduction, REPRODUCTION_REL_TOL};
+pub use interval::{Interval, REPRODUCTION_REL_TOL, Reproduction};
 
 /// Errors of the inversion and of catalogue loading.
 #[derive(Debug, thiserror::Error)]
@@ -157,13 +157,24 @@ impl LawSource {
     pub fn from_fit(fit: &FitResult, label: impl Into<String>) -> Result<Self, InversionError> {
         let label = label.into();
         if !fit.params.is_finite() {
-            return Err(InversionError::NonFiniteLaw { label, law: fit.params });
+            return Err(InversionError::NonFiniteLaw {
+                label,
+                law: fit.params,
+            });
         }
-        let ensemble: Vec<ArctanLaw> = fit.ensemble().into_iter().filter(|l| l.is_finite()).collect();
+        let ensemble: Vec<ArctanLaw> = fit
+            .ensemble()
+            .into_iter()
+            .filter(|l| l.is_finite())
+            .collect();
         if fit.bootstrap.is_some() && ensemble.is_empty() {
             return Err(InversionError::NoReplicates { label });
         }
-        Ok(LawSource::Fit { label, point: fit.params, ensemble })
+        Ok(LawSource::Fit {
+            label,
+            point: fit.params,
+            ensemble,
+        })
     }
 
     /// The single law of interval mode.
@@ -178,7 +189,9 @@ impl LawSource {
     pub fn ensemble(&self) -> &[ArctanLaw] {
         match self {
             LawSource::Published => &PUBLISHED_ONE,
-            LawSource::Fit { point, ensemble, .. } if ensemble.is_empty() => std::slice::from_ref(point),
+            LawSource::Fit {
+                point, ensemble, ..
+            } if ensemble.is_empty() => std::slice::from_ref(point),
             LawSource::Fit { ensemble, .. } => ensemble,
         }
     }

@@ -90,8 +90,11 @@ impl ThicknessRow {
             .iter()
             .map(|e| format!("{}: {}-{} m ({})", e.source, e.lo_m, e.hi_m, e.quantity))
             .collect();
-        let overlapping =
-            s.estimates.iter().filter(|e| e.hi_m >= q.p2_5 && e.lo_m <= q.p97_5).count();
+        let overlapping = s
+            .estimates
+            .iter()
+            .filter(|e| e.hi_m >= q.p2_5 && e.lo_m <= q.p97_5)
+            .count();
         let rep = r.reproduction.as_ref();
         ThicknessRow {
             id: s.id.clone(),
@@ -102,7 +105,11 @@ impl ThicknessRow {
             interval_rule: s.interval_rule.as_str().to_string(),
             interval_lo_m: m(r.interval.lo_m),
             interval_hi_m: m(r.interval.hi_m),
-            paper_printed: s.paper.as_ref().map(|p| p.printed.clone()).unwrap_or_default(),
+            paper_printed: s
+                .paper
+                .as_ref()
+                .map(|p| p.printed.clone())
+                .unwrap_or_default(),
             paper_lo_m: s.paper.as_ref().map(|p| p.lo_m),
             paper_hi_m: s.paper.as_ref().map(|p| p.hi_m),
             lo_diff_pct: rep.map(|x| round_to(100.0 * x.lo.rel_diff, 0.01)),
@@ -126,7 +133,9 @@ impl ThicknessRow {
 }
 
 fn to_csv<T: Serialize>(rows: &[T], header: &[&str]) -> Result<String> {
-    let mut w = csv::WriterBuilder::new().has_headers(!rows.is_empty()).from_writer(vec![]);
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(!rows.is_empty())
+        .from_writer(vec![]);
     if rows.is_empty() {
         w.write_record(header)?;
     }
@@ -218,14 +227,21 @@ pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
         .filter(|r| r.system.section.contains("Table 3"))
         .map(|r| {
             let s = &r.system;
-            let seis = s.estimates.iter().find(|e| e.quantity == "seismogenic_depth");
+            let seis = s
+                .estimates
+                .iter()
+                .find(|e| e.quantity == "seismogenic_depth");
             let rep = r.reproduction.as_ref();
             Table3Row {
                 fault: s.name.clone(),
                 segment_length_mean_km: km(s.spacing.centre()),
                 segment_length_sd_km: km(s.spacing.centre() - s.spacing.ends().0),
                 omega_mean_deg: round_to(s.omega.centre().to_degrees(), 1e-6),
-                paper_printed: s.paper.as_ref().map(|p| p.printed.clone()).unwrap_or_default(),
+                paper_printed: s
+                    .paper
+                    .as_ref()
+                    .map(|p| p.printed.clone())
+                    .unwrap_or_default(),
                 ours_lo_km: km(r.interval.lo_m),
                 ours_hi_km: km(r.interval.hi_m),
                 lo_diff_pct: rep.map(|x| round_to(100.0 * x.lo.rel_diff, 0.01)),
@@ -294,7 +310,11 @@ fn layout(results: &[SystemResult]) -> Layout {
         }
         y += 0.2;
     }
-    Layout { headers, rows, height: y + 0.3 }
+    Layout {
+        headers,
+        rows,
+        height: y + 0.3,
+    }
 }
 
 /// Colours of the figure's elements.
@@ -326,7 +346,10 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
     if !lo.is_finite() {
         (lo, hi) = (1.0, 10.0);
     }
-    let (x_lo, x_hi) = (10f64.powf((lo / 1.3).log10().floor()), 10f64.powf((hi * 1.3).log10().ceil()));
+    let (x_lo, x_hi) = (
+        10f64.powf((lo / 1.3).log10().floor()),
+        10f64.powf((hi * 1.3).log10().ceil()),
+    );
 
     let width = 1100u32;
     let row_px = 34.0;
@@ -337,7 +360,10 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
         whole.fill(&WHITE)?;
         let (root, legend) = whole.split_vertically(height - 56);
         let mut chart = ChartBuilder::on(&root)
-            .caption("Brittle-layer thickness T = S / f(ω): ours vs the paper and independent estimates", ("sans-serif", 18))
+            .caption(
+                "Brittle-layer thickness T = S / f(ω): ours vs the paper and independent estimates",
+                ("sans-serif", 18),
+            )
             .margin_top(10)
             .margin_right(30)
             .x_label_area_size(60)
@@ -350,7 +376,11 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
             .y_labels(0)
             .x_desc("thickness T [km] (log scale)")
             .x_label_formatter(&|v| {
-                if *v >= 1.0 { format!("{v:.0}") } else { format!("{v}") }
+                if *v >= 1.0 {
+                    format!("{v:.0}")
+                } else {
+                    format!("{v}")
+                }
             })
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 14))
@@ -361,7 +391,11 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
         let header_font = ("sans-serif", 15).into_font().style(FontStyle::Bold);
         for (body, y) in &lay.headers {
             let (_, py) = chart.backend_coord(&(x_lo, -y));
-            root.draw(&Text::new(body.display_name(), (12, py - 8), header_font.clone()))?;
+            root.draw(&Text::new(
+                body.display_name(),
+                (12, py - 8),
+                header_font.clone(),
+            ))?;
             chart.draw_series(std::iter::once(PathElement::new(
                 vec![(x_lo, -y - 0.35), (x_hi, -y - 0.35)],
                 RGBColor(190, 190, 190),
@@ -375,7 +409,11 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
             let label: String = s.name.chars().take(46).collect();
             root.draw(&Text::new(label, (26, py - 7), label_font.clone()))?;
             if flagged {
-                root.draw(&Text::new("*", (332, py - 9), ("sans-serif", 18).into_font().color(&FLAG)))?;
+                root.draw(&Text::new(
+                    "*",
+                    (332, py - 9),
+                    ("sans-serif", 18).into_font().color(&FLAG),
+                ))?;
             }
             // Our band: 95 % thin, 68 % thick, median dot.
             let q = r.band.quantiles;
@@ -388,8 +426,16 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
                 vec![(km(q.p16), yb), (km(q.p84), yb)],
                 BAND.stroke_width(7),
             )))?;
-            chart.draw_series(std::iter::once(Circle::new((km(q.p50), yb), 4, WHITE.filled())))?;
-            chart.draw_series(std::iter::once(Circle::new((km(q.p50), yb), 4, BAND.stroke_width(2))))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (km(q.p50), yb),
+                4,
+                WHITE.filled(),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (km(q.p50), yb),
+                4,
+                BAND.stroke_width(2),
+            )))?;
             // Our interval.
             let yi = -y + 0.08;
             chart.draw_series(std::iter::once(PathElement::new(
@@ -426,7 +472,11 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
         let mut ly = 14;
         let mut lx = 40;
         let entries: [(&str, RGBColor, u32); 5] = [
-            ("ours: 95 % band (thin), 68 % (thick), median (dot)", BAND, 5),
+            (
+                "ours: 95 % band (thin), 68 % (thick), median (dot)",
+                BAND,
+                5,
+            ),
             ("ours: interval (paper's arithmetic)", INTERVAL, 3),
             ("paper's printed range", PAPER, 3),
             ("independent estimates", ESTIMATE, 3),
@@ -438,9 +488,16 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
                 lx = 40;
             }
             if w > 0 {
-                legend.draw(&PathElement::new(vec![(lx, ly), (lx + 24, ly)], colour.stroke_width(w)))?;
+                legend.draw(&PathElement::new(
+                    vec![(lx, ly), (lx + 24, ly)],
+                    colour.stroke_width(w),
+                ))?;
             }
-            legend.draw(&Text::new(text, (lx + 30, ly - 7), ("sans-serif", 12).into_font().color(&colour)))?;
+            legend.draw(&Text::new(
+                text,
+                (lx + 30, ly - 7),
+                ("sans-serif", 12).into_font().color(&colour),
+            ))?;
             lx += 30 + 7 * text.chars().count() as i32 + 24;
         }
         whole.present()?;
