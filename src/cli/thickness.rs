@@ -56,7 +56,7 @@ pub struct ThicknessArgs {
     /// Spacing S of the en-echelon fractures (or segment length): a value or a range LO:HI, in --unit.
     #[arg(long, value_name = "LO[:HI]", allow_hyphen_values = true)]
     pub spacing: String,
-    /// Twist angle ω [deg]: a value or a range LO:HI, inside (0, 90).
+    /// Twist angle ω in degrees: a value or a range LO:HI, inside (0, 90).
     #[arg(long = "omega-deg", value_name = "LO[:HI]", allow_hyphen_values = true)]
     pub omega_deg: String,
     /// `paper` (Equation 8 as published) or a fit JSON written by `riedel fit`.
@@ -126,19 +126,19 @@ pub fn load_fit(path: &Path) -> Result<LawSource> {
 /// What `riedel thickness --json` prints. Lengths in `unit`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ThicknessOutput {
-    /// Interval mode, lower bound [unit].
+    /// Interval mode, lower bound \[unit\].
     pub thickness_min: f64,
-    /// Interval mode, upper bound [unit].
+    /// Interval mode, upper bound \[unit\].
     pub thickness_max: f64,
     /// Unit of every length here (that of --spacing).
     pub unit: LengthUnit,
     /// `paper` or the fit file.
     pub law: String,
-    /// The spacing range [unit].
+    /// The spacing range \[unit\].
     pub spacing: [f64; 2],
-    /// The twist-angle range [deg].
+    /// The twist-angle range \[deg\].
     pub omega_deg: [f64; 2],
-    /// Quantiles of T [unit] (2.5, 16, 50, 84, 97.5 %), when computed.
+    /// Quantiles of T \[unit\] (2.5, 16, 50, 84, 97.5 %), when computed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quantiles: Option<Quantiles>,
     /// Monte-Carlo samples, when quantiles are computed.

@@ -2,11 +2,11 @@
 //!
 //! # Sampling
 //! ```text
-//! for each sample:  S ~ spacing distribution   [m]   (uniform on [lo, hi], or normal(mean, sd))
-//!                   ω ~ angle distribution     [rad]
+//! for each sample:  S ~ spacing distribution   \[m\]   (uniform on [lo, hi], or normal(mean, sd))
+//!                   ω ~ angle distribution     \[rad\]
 //!                   law ~ one replicate drawn uniformly from the bootstrap ensemble
 //!                         (or the published constants / the best fit: a single law)
-//!                   T = S / f(ω)               [m]
+//!                   T = S / f(ω)               \[m\]
 //! ```
 //! A draw with S ≤ 0, ω outside (0, π/2), or f(ω) ≤ 0 (a normal tail, or a replicate whose curve
 //! dips below zero) has no physical thickness: it is **rejected and redrawn** (S, ω and the law
@@ -108,7 +108,7 @@ impl Quantiles {
 /// Result of band mode for one system.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Band {
-    /// Thickness quantiles [m].
+    /// Thickness quantiles \[m\].
     pub quantiles: Quantiles,
     /// Accepted samples.
     pub n_samples: usize,

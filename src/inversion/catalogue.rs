@@ -246,15 +246,15 @@ impl IntervalRule {
 /// The thickness range the paper prints for a system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PaperRange {
-    /// Lower bound [m].
+    /// Lower bound \[m\].
     pub lo_m: f64,
-    /// Upper bound [m].
+    /// Upper bound \[m\].
     pub hi_m: f64,
     /// The range as printed, e.g. `6.77-11.63 km`.
     pub printed: String,
-    /// One unit of the last printed digit of the lower bound [m] (e.g. 10 m for `6.77 km`).
+    /// One unit of the last printed digit of the lower bound \[m\] (e.g. 10 m for `6.77 km`).
     pub lo_resolution_m: f64,
-    /// One unit of the last printed digit of the upper bound [m].
+    /// One unit of the last printed digit of the upper bound \[m\].
     pub hi_resolution_m: f64,
 }
 
@@ -263,9 +263,9 @@ pub struct PaperRange {
 pub struct IndependentEstimate {
     /// What is estimated (`seismogenic_depth`, `depth_of_maximum_slip`, `brittle_crust_thickness`, ...).
     pub quantity: String,
-    /// Lower end [m] (equal to `hi_m` for a single value).
+    /// Lower end \[m\] (equal to `hi_m` for a single value).
     pub lo_m: f64,
-    /// Upper end [m].
+    /// Upper end \[m\].
     pub hi_m: f64,
     /// Method of the estimate, in words.
     pub method: String,
@@ -290,9 +290,9 @@ pub struct System {
     pub location: String,
     /// What the spacing measures.
     pub measured: Measured,
-    /// Spacing S (or segment length) [m].
+    /// Spacing S (or segment length) \[m\].
     pub spacing: Dist,
-    /// Twist angle ω (or mean azimuth change) [rad].
+    /// Twist angle ω (or mean azimuth change) \[rad\].
     pub omega: Dist,
     /// How interval mode combines the end points.
     pub interval_rule: IntervalRule,
@@ -444,7 +444,7 @@ fn parse_dist(row: &Row, prefix: &str, unit: &str, q: Quantity) -> Result<Dist, 
     }
 }
 
-/// Parse `LO-HI UNIT` (unit `m` or `km`; `–` also accepted) into bounds and resolutions [m].
+/// Parse `LO-HI UNIT` (unit `m` or `km`; `–` also accepted) into bounds and resolutions \[m\].
 fn parse_printed(s: &str) -> Option<(f64, f64, f64, f64)> {
     let s = s.replace('–', "-");
     let (nums, unit) = s.trim().rsplit_once(' ')?;

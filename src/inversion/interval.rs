@@ -28,12 +28,12 @@ use crate::law::{ArctanLaw, LawError};
 /// Relative tolerance on a printed bound, on top of its printed precision; see the module docs.
 pub const REPRODUCTION_REL_TOL: f64 = 0.01;
 
-/// A thickness interval [m].
+/// A thickness interval \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Interval {
-    /// Lower bound [m].
+    /// Lower bound \[m\].
     pub lo_m: f64,
-    /// Upper bound [m].
+    /// Upper bound \[m\].
     pub hi_m: f64,
 }
 
@@ -77,11 +77,11 @@ pub fn interval(system: &System, law: &ArctanLaw) -> Result<Interval, InversionE
 /// How one computed bound compares with the printed one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BoundCheck {
-    /// Our value [m].
+    /// Our value \[m\].
     pub ours_m: f64,
-    /// The paper's printed value [m].
+    /// The paper's printed value \[m\].
     pub paper_m: f64,
-    /// (ours − paper)/paper [1].
+    /// (ours − paper)/paper \[1\].
     pub rel_diff: f64,
     /// Within the tolerance of the module docs.
     pub reproduced: bool,

@@ -4,9 +4,9 @@
 //! ```text
 //! T = S / f(ω)        f(ω) = a·atan((b·ω − c)·π) + d   (Equation 8, crate::law)
 //!
-//!   S   spacing of the en-echelon fractures, or segment length of a developed fault [m]
-//!   ω   twist angle (or mean azimuth change between segments) [rad]
-//!   T   thickness of the fractured brittle layer [m]
+//!   S   spacing of the en-echelon fractures, or segment length of a developed fault \[m\]
+//!   ω   twist angle (or mean azimuth change between segments) \[rad\]
+//!   T   thickness of the fractured brittle layer \[m\]
 //! ```
 //! Two modes:
 //! - [`interval`] — the paper's arithmetic (extremes over the end points, or Table 3's
@@ -217,7 +217,7 @@ pub struct SystemResult {
     pub system: System,
     /// `paper` or the fit's label.
     pub law: String,
-    /// Interval mode [m].
+    /// Interval mode \[m\].
     pub interval: Interval,
     /// Interval mode against the paper's printed range (when the catalogue gives one).
     pub reproduction: Option<Reproduction>,

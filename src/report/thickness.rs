@@ -20,7 +20,7 @@ fn round_to(x: f64, step: f64) -> f64 {
     (x * k).round() / k
 }
 
-/// One row of `reports/thickness.csv`. Lengths [m], angles [deg], differences [%].
+/// One row of `reports/thickness.csv`. Lengths \[m\], angles \[deg\], differences \[%\].
 #[derive(Debug, Clone, Serialize)]
 pub struct ThicknessRow {
     /// System id.
@@ -35,33 +35,33 @@ pub struct ThicknessRow {
     pub law: String,
     /// Interval rule: `box` or `mean_angle`.
     pub interval_rule: String,
-    /// Interval mode, lower bound [m].
+    /// Interval mode, lower bound \[m\].
     pub interval_lo_m: f64,
-    /// Interval mode, upper bound [m].
+    /// Interval mode, upper bound \[m\].
     pub interval_hi_m: f64,
     /// The paper's range as printed.
     pub paper_printed: String,
-    /// The paper's lower bound [m].
+    /// The paper's lower bound \[m\].
     pub paper_lo_m: Option<f64>,
-    /// The paper's upper bound [m].
+    /// The paper's upper bound \[m\].
     pub paper_hi_m: Option<f64>,
-    /// (ours − paper)/paper for the lower bound [%].
+    /// (ours − paper)/paper for the lower bound \[%\].
     pub lo_diff_pct: Option<f64>,
-    /// (ours − paper)/paper for the upper bound [%].
+    /// (ours − paper)/paper for the upper bound \[%\].
     pub hi_diff_pct: Option<f64>,
     /// Whether interval mode reproduces the printed range (empty when the paper prints none).
     pub reproduced: Option<bool>,
     /// Which bound differs, with both numbers; empty when reproduced.
     pub discrepancy: String,
-    /// Band 2.5 % quantile [m].
+    /// Band 2.5 % quantile \[m\].
     pub band_p2_5_m: f64,
-    /// Band 16 % quantile [m].
+    /// Band 16 % quantile \[m\].
     pub band_p16_m: f64,
-    /// Band median [m].
+    /// Band median \[m\].
     pub band_p50_m: f64,
-    /// Band 84 % quantile [m].
+    /// Band 84 % quantile \[m\].
     pub band_p84_m: f64,
-    /// Band 97.5 % quantile [m].
+    /// Band 97.5 % quantile \[m\].
     pub band_p97_5_m: f64,
     /// Monte-Carlo samples.
     pub n_samples: usize,
@@ -182,40 +182,40 @@ pub fn thickness_csv(results: &[SystemResult]) -> Result<String> {
     to_csv(&rows, &THICKNESS_HEADER)
 }
 
-/// One row of `reports/table3_reproduction.csv`. Lengths [km] as Table 3 prints them.
+/// One row of `reports/table3_reproduction.csv`. Lengths \[km\] as Table 3 prints them.
 #[derive(Debug, Clone, Serialize)]
 pub struct Table3Row {
     /// Fault.
     pub fault: String,
-    /// Average segment length L [km].
+    /// Average segment length L \[km\].
     pub segment_length_mean_km: f64,
-    /// Its standard deviation [km].
+    /// Its standard deviation \[km\].
     pub segment_length_sd_km: f64,
-    /// Mean angle [deg].
+    /// Mean angle \[deg\].
     pub omega_mean_deg: f64,
-    /// The paper's predicted thickness as printed [km].
+    /// The paper's predicted thickness as printed \[km\].
     pub paper_printed: String,
-    /// Ours, (L − sd)/f(ω̄) [km].
+    /// Ours, (L − sd)/f(ω̄) \[km\].
     pub ours_lo_km: f64,
-    /// Ours, (L + sd)/f(ω̄) [km].
+    /// Ours, (L + sd)/f(ω̄) \[km\].
     pub ours_hi_km: f64,
-    /// Lower bound difference [%].
+    /// Lower bound difference \[%\].
     pub lo_diff_pct: Option<f64>,
-    /// Upper bound difference [%].
+    /// Upper bound difference \[%\].
     pub hi_diff_pct: Option<f64>,
     /// Whether ours reproduces the printed range.
     pub reproduced: Option<bool>,
-    /// Seismogenic depth, lower end [km].
+    /// Seismogenic depth, lower end \[km\].
     pub seismogenic_depth_lo_km: Option<f64>,
-    /// Seismogenic depth, upper end [km].
+    /// Seismogenic depth, upper end \[km\].
     pub seismogenic_depth_hi_km: Option<f64>,
     /// Source of the seismogenic depth.
     pub seismogenic_depth_source: String,
-    /// Our band, 2.5 % [km].
+    /// Our band, 2.5 % \[km\].
     pub band_p2_5_km: f64,
-    /// Our band, median [km].
+    /// Our band, median \[km\].
     pub band_p50_km: f64,
-    /// Our band, 97.5 % [km].
+    /// Our band, 97.5 % \[km\].
     pub band_p97_5_km: f64,
 }
 
