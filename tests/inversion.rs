@@ -766,3 +766,31 @@ fn cli_invert_user_catalogue() {
     let out = riedel(dir.path(), &["invert", "--fit", "f.json", "--law", "paper"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+    /// For uniform S and ω the band lies inside the box interval (its corners are the extremes
+    /// of T because f is monotone), and the quantiles are ordered.
+    #[test]
+    fn band_lies_inside_the_box_interval(
+        s_lo in 10.0f64..1e5, s_w in 0.0f64..2.0,
+        w_lo in 0.5f64..80.0, w_w in 0.0f64..9.0,
+        seed in 0u64..1000,
+    ) {
+        let s = (s_lo, s_lo * (1.0 + s_w));
+        let w = (w_lo.to_radians(), (w_lo + w_w).to_radians());
+        let (lo, hi) = riedel::inversion::interval::thickness_interval(&ArctanLaw::PUBLISHED, s, w).unwrap();
+        let q = band(
+            &Dist::Uniform { lo: s.0, hi: s.1 },
+            &Dist::Uniform { lo: w.0, hi: w.1 },
+            &LawSource::Published,
+            &BandOptions::new(500, seed).unwrap(),
+            0,
+            "p",
+        ).unwrap();
+        let a = q.quantiles.to_array();
+        proptest::prop_assert_eq!(q.n_rejected, 0);
+        proptest::prop_assert!(a.windows(2).all(|x| x[0] <= x[1]), "{:?}", a);
+        proptest::prop_assert!(a[0] >= lo * (1.0 - 1e-12) && a[4] <= hi * (1.0 + 1e-12), "{:?} vs {} {}", a, lo, hi);
+    }
+}
