@@ -504,3 +504,23 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
     }
     Ok(svg)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_results_give_headers_and_a_valid_figure() {
+        let csv = thickness_csv(&[]).unwrap();
+        assert_eq!(csv.trim_end(), THICKNESS_HEADER.join(","));
+        assert_eq!(table3_csv(&[]).unwrap().lines().count(), 1);
+        let svg = thickness_bands_svg(&[]).unwrap();
+        assert!(roxmltree::Document::parse(&svg).is_ok());
+    }
+
+    #[test]
+    fn rounding_leaves_no_binary_residue() {
+        assert_eq!(round_to(6205.153_428, 0.1).to_string(), "6205.2");
+        assert_eq!(round_to(13.370_000_4, 0.001).to_string(), "13.37");
+    }
+}
