@@ -598,7 +598,9 @@ impl Catalogue {
                 "riedel_spacing" => Measured::RiedelSpacing,
                 "segment_length" => Measured::SegmentLength,
                 _ => {
-                    return Err(row.err("measured", "expected `riedel_spacing` or `segment_length`"));
+                    return Err(
+                        row.err("measured", "expected `riedel_spacing` or `segment_length`")
+                    );
                 }
             };
             let spacing = parse_dist(&row, "spacing", "m", Quantity::Spacing)?;

@@ -520,7 +520,7 @@ mod tests {
 
     #[test]
     fn rounding_leaves_no_binary_residue() {
-        assert_eq!(round_to(6205.153_428, 0.1).to_string(), "6205.2");
-        assert_eq!(round_to(13.370_000_4, 0.001).to_string(), "13.37");
+        assert_eq!(round_to(6205.153428, 0.1).to_string(), "6205.2");
+        assert_eq!(round_to(13.3700004, 0.001).to_string(), "13.37");
     }
 }
