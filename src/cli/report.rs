@@ -11,7 +11,9 @@ use super::Global;
 use super::data::{default_datasets, load_all};
 use super::fit::{fit_with_bootstrap, print_summary, with_threads, write_fit};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
+use super::invert::{load_catalogue, summary_table, write_invert_outputs};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
+use crate::inversion::{BandOptions, LawSource, invert_catalogue};
 use crate::io::write_string_atomic;
 use crate::report::tables::{NamedFit, fit_summary_csv};
 
@@ -30,6 +32,9 @@ pub struct ReportArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Monte-Carlo samples per system of the thickness inversion.
+    #[arg(long, default_value_t = BandOptions::default().n_samples)]
+    pub samples: usize,
 }
 
 /// Run `riedel report`.
@@ -57,6 +62,26 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     write_string_atomic(&reports.join("fit_points.csv"), &records_to_csv(&set.records))?;
     write_string_atomic(&reports.join("notes.md"), &notes(&set, &main, &fixed))?;
     g.info(format!("wrote {}", list_outputs(&reports, &fits_dir)));
+
+    // 3. Thickness inversion of the catalogue: with the published law (reproduces the paper's
+    //    numbers) into reports/, and with the refit and its bootstrap ensemble into reports/refit/.
+    let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
+    let catalogue = load_catalogue(
+        opt_file("datasets/catalogue.csv").as_deref(),
+        opt_file("datasets/independent_estimates.csv").as_deref(),
+    )?;
+    let band = BandOptions::new(a.samples, a.seed)?;
+    for (law, dir) in [
+        (LawSource::Published, reports.clone()),
+        (LawSource::from_fit(&main, "fits/default.json")?, reports.join("refit")),
+    ] {
+        let results = with_threads(a.threads, || invert_catalogue(&catalogue, &law, &band))??;
+        let paths = write_invert_outputs(&results, &dir)?;
+        if !g.quiet {
+            eprintln!("thickness with law `{}`:\n{}", law.label(), summary_table(&results));
+        }
+        g.info(format!("wrote {}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")));
+    }
     Ok(())
 }
 
