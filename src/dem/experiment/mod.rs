@@ -1,0 +1,3 @@
+//! Experiment drivers: they prepare groups and loading on a [`crate::dem::Sim`], step it, measure.
+
+pub mod uniaxial;

@@ -1,0 +1,165 @@
+//! Cell list: counting sort of particles into cubic cells (deterministic order), pair search
+//! over the 27 neighbouring cells.
+
+use rayon::prelude::*;
+
+use super::math::{V3, norm2, sub};
+
+/// A uniform cell list over the particles' bounding box.
+///
+/// `cell_start[c]..cell_start[c + 1]` indexes `items`, the particles of cell `c` in increasing
+/// index order (counting sort), so that every search visits pairs in the same order.
+#[derive(Debug, Clone)]
+pub struct CellGrid {
+    origin: V3,
+    inv_cell: f64,
+    dims: [usize; 3],
+    cell_start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Sort `pos` into cells of width ≥ `cell_m` [m]. The width is enlarged when needed so that
+    /// the grid has at most ~2 cells per particle (sparse clouds stay cheap).
+    pub fn build(pos: &[V3], cell_m: f64) -> Self {
+        assert!(cell_m > 0.0 && cell_m.is_finite(), "cell size must be > 0");
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in pos {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        if pos.is_empty() {
+            lo = [0.0; 3];
+            hi = [0.0; 3];
+        }
+        let mut cell = cell_m;
+        let max_cells = (2 * pos.len()).max(27) as f64;
+        let dims = loop {
+            let d: Vec<usize> = (0..3).map(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 1).collect();
+            if (d[0] as f64) * (d[1] as f64) * (d[2] as f64) <= max_cells {
+                break [d[0], d[1], d[2]];
+            }
+            cell *= 1.25;
+        };
+        let n_cells = dims[0] * dims[1] * dims[2];
+        let inv_cell = 1.0 / cell;
+        let key = |p: &V3| -> usize {
+            let c: Vec<usize> =
+                (0..3).map(|a| (((p[a] - lo[a]) * inv_cell) as usize).min(dims[a] - 1)).collect();
+            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+        };
+        let keys: Vec<u32> = pos.iter().map(|p| key(p) as u32).collect();
+        let mut cell_start = vec![0u32; n_cells + 1];
+        for &k in &keys {
+            cell_start[k as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut items = vec![0u32; pos.len()];
+        for (i, &k) in keys.iter().enumerate() {
+            items[fill[k as usize] as usize] = i as u32;
+            fill[k as usize] += 1;
+        }
+        CellGrid { origin: lo, inv_cell, dims, cell_start, items }
+    }
+
+    /// Cell coordinates of a point (clamped into the grid).
+    fn coords(&self, p: &V3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let x = ((p[a] - self.origin[a]) * self.inv_cell).max(0.0) as usize;
+            c[a] = x.min(self.dims[a] - 1);
+        }
+        c
+    }
+
+    /// Call `f(j)` for every particle `j` in the 27 cells around `p`.
+    pub fn for_each_near(&self, p: &V3, mut f: impl FnMut(u32)) {
+        let c = self.coords(p);
+        let lo = |a: usize| c[a].saturating_sub(1);
+        let hi = |a: usize| (c[a] + 1).min(self.dims[a] - 1);
+        for z in lo(2)..=hi(2) {
+            for y in lo(1)..=hi(1) {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                let (s, e) = (self.cell_start[row + lo(0)], self.cell_start[row + hi(0) + 1]);
+                for &j in &self.items[s as usize..e as usize] {
+                    f(j);
+                }
+            }
+        }
+    }
+}
+
+/// Every pair `(i, j)`, `i < j`, with centre distance D ≤ `factor`·(Ri + Rj) + `skin` [m],
+/// sorted by (i, j). Parallel over i, deterministic.
+pub fn pairs_within(pos: &[V3], radius: &[f64], factor: f64, skin: f64) -> Vec<(u32, u32)> {
+    let r_max = radius.iter().copied().fold(0.0, f64::max);
+    let cell = (factor * 2.0 * r_max + skin).max(f64::MIN_POSITIVE);
+    let grid = CellGrid::build(pos, cell);
+    let lists: Vec<Vec<(u32, u32)>> = (0..pos.len())
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            let mut v = Vec::new();
+            let pi = pos[i];
+            grid.for_each_near(&pi, |j| {
+                let j = j as usize;
+                if j > i {
+                    let reach = factor * (radius[i] + radius[j]) + skin;
+                    if norm2(sub(pos[j], pi)) <= reach * reach {
+                        v.push((i as u32, j as u32));
+                    }
+                }
+            });
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    lists.concat()
+}
+
+/// The O(N²) reference for [`pairs_within`] (tests only, and tiny sets).
+pub fn pairs_brute_force(pos: &[V3], radius: &[f64], factor: f64, skin: f64) -> Vec<(u32, u32)> {
+    let mut v = Vec::new();
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let reach = factor * (radius[i] + radius[j]) + skin;
+            if norm2(sub(pos[j], pos[i])) <= reach * reach {
+                v.push((i as u32, j as u32));
+            }
+        }
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn cell_list_equals_brute_force(
+            pts in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -0.3f64..0.3, 0.01f64..0.12), 0..300),
+            factor in 1.0f64..1.5,
+            skin in 0.0f64..0.05,
+        ) {
+            let pos: Vec<V3> = pts.iter().map(|p| [p.0, p.1, p.2]).collect();
+            let radius: Vec<f64> = pts.iter().map(|p| p.3).collect();
+            prop_assert_eq!(pairs_within(&pos, &radius, factor, skin), pairs_brute_force(&pos, &radius, factor, skin));
+        }
+    }
+
+    #[test]
+    fn sparse_cloud_does_not_allocate_huge_grid() {
+        let pos = vec![[0.0; 3], [1e6, 1e6, 1e6], [0.1, 0.0, 0.0]];
+        let r = vec![0.06; 3];
+        assert_eq!(pairs_within(&pos, &r, 1.0, 0.0), vec![(0, 2)]);
+    }
+}

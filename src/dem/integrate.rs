@@ -1,0 +1,148 @@
+//! Per-particle gather of the pair forces and leapfrog integration with Cundall damping.
+//!
+//! ```text
+//! a   = F/m + g                                   (per component; torque/I for the spin)
+//! a  ← a·(1 − λ·sign(a·(v + ½·dt·a)))             Cundall local non-viscous damping, λ [-]
+//! v  ← v + dt·a     (or the group's prescribed component)
+//! x  ← x + dt·v
+//! ```
+//! Spheres need no orientation: only their spin enters the laws, so none is integrated.
+
+use rayon::prelude::*;
+
+use super::bonds::PairForce;
+use super::math::{V3, add, norm2, sign0, sub};
+use super::params::SimParams;
+use super::particles::{GroupMotion, Particles};
+
+/// Particles per parallel task.
+pub const CHUNK: usize = 512;
+
+/// Compressed adjacency: the pairs touching each particle, in increasing pair order.
+/// Entry = pair index·2 + side (0: the particle is the pair's i, 1: its j).
+#[derive(Debug, Clone, Default)]
+pub struct Adjacency {
+    start: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Build from the pairs' (i, j), for `n` particles (counting sort, deterministic).
+    pub fn build(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> Self {
+        let mut start = vec![0u32; n + 1];
+        for (i, j) in pairs.clone() {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![0u32; start[n] as usize];
+        for (p, (i, j)) in pairs.enumerate() {
+            entries[fill[i as usize] as usize] = (p as u32) << 1;
+            fill[i as usize] += 1;
+            entries[fill[j as usize] as usize] = ((p as u32) << 1) | 1;
+            fill[j as usize] += 1;
+        }
+        Adjacency { start, entries }
+    }
+
+    /// Entries of particle `k`.
+    #[inline(always)]
+    pub fn of(&self, k: usize) -> &[u32] {
+        &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * (self.start.capacity() + self.entries.capacity())
+    }
+}
+
+#[inline(always)]
+fn gather(k: usize, out: &[PairForce], adj: &Adjacency, f: &mut V3, t: &mut V3) {
+    for &e in adj.of(k) {
+        let o = &out[(e >> 1) as usize];
+        if e & 1 == 0 {
+            *f = add(*f, o.f_i);
+            *t = add(*t, o.t_i);
+        } else {
+            *f = sub(*f, o.f_i);
+            *t = add(*t, o.t_j);
+        }
+    }
+}
+
+/// The scratch of one step, read by [`gather_and_integrate`].
+pub struct PairOutputs<'a> {
+    /// Per-bond forces.
+    pub bond_out: &'a [PairForce],
+    /// Bond adjacency.
+    pub bond_adj: &'a Adjacency,
+    /// Per-contact forces.
+    pub contact_out: &'a [PairForce],
+    /// Contact adjacency.
+    pub contact_adj: &'a Adjacency,
+}
+
+/// Gather each particle's force and torque (stored in `p.force`, `p.torque`), then advance it
+/// one step. Returns the largest squared displacement from `pos_ref` [m²].
+pub fn gather_and_integrate(
+    p: &mut Particles,
+    groups: &[GroupMotion],
+    out: &PairOutputs,
+    pos_ref: &[V3],
+    params: &SimParams,
+) -> f64 {
+    let dt = params.dt_s;
+    let lambda = params.damping;
+    let grav = params.gravity_m_s2;
+    let Particles { pos, vel, ang_vel, force, torque, inv_mass, inv_inertia, group, .. } = p;
+    let (inv_mass, inv_inertia, group) = (&*inv_mass, &*inv_inertia, &*group);
+    (
+        pos.par_chunks_mut(CHUNK),
+        vel.par_chunks_mut(CHUNK),
+        ang_vel.par_chunks_mut(CHUNK),
+        force.par_chunks_mut(CHUNK),
+        torque.par_chunks_mut(CHUNK),
+    )
+        .into_par_iter()
+        .enumerate()
+        .map(|(c, (ps, vs, ws, fs, ts))| {
+            let mut max_d2: f64 = 0.0;
+            for k in 0..ps.len() {
+                let idx = c * CHUNK + k;
+                let mut f = [0.0; 3];
+                let mut t = [0.0; 3];
+                gather(idx, out.bond_out, out.bond_adj, &mut f, &mut t);
+                gather(idx, out.contact_out, out.contact_adj, &mut f, &mut t);
+                fs[k] = f;
+                ts[k] = t;
+                let gm = &groups[group[idx] as usize];
+                let (im, ii) = (inv_mass[idx], inv_inertia[idx]);
+                for a in 0..3 {
+                    match gm.velocity[a] {
+                        Some(v) => vs[k][a] = v,
+                        None => {
+                            let mut acc = f[a] * im + grav[a];
+                            acc *= 1.0 - lambda * sign0(acc * (vs[k][a] + 0.5 * dt * acc));
+                            vs[k][a] += dt * acc;
+                        }
+                    }
+                    ps[k][a] += dt * vs[k][a];
+                    match gm.angular_velocity[a] {
+                        Some(w) => ws[k][a] = w,
+                        None => {
+                            let mut acc = t[a] * ii;
+                            acc *= 1.0 - lambda * sign0(acc * (ws[k][a] + 0.5 * dt * acc));
+                            ws[k][a] += dt * acc;
+                        }
+                    }
+                }
+                max_d2 = max_d2.max(norm2(sub(ps[k], pos_ref[idx])));
+            }
+            max_d2
+        })
+        .reduce(|| 0.0, f64::max)
+}

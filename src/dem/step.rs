@@ -1,0 +1,550 @@
+//! The simulation: state, bonds, contacts and the step pipeline.
+
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+
+use super::bonds::{Bond, Break, Kinematics, PairForce, bond_energy, bond_force};
+use super::contacts::{Contact, contact_energy, contact_force};
+use super::cracks::{CrackEvent, CrackKind};
+use super::error::DemError;
+use super::grid;
+use super::integrate::{Adjacency, PairOutputs, gather_and_integrate};
+use super::math::V3;
+use super::params::{LawConsts, Material, SimParams};
+use super::particles::{GroupMotion, Particles};
+use super::setup;
+
+/// Pairs per parallel task.
+const PAIR_CHUNK: usize = 1024;
+
+/// Wall time spent in each stage, summed over the steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimers {
+    /// Contact list rebuilds.
+    pub rebuild: Duration,
+    /// Bond law.
+    pub bonds: Duration,
+    /// Contact law.
+    pub contacts: Duration,
+    /// Gather and integration.
+    pub integrate: Duration,
+    /// Removing broken bonds, making contacts.
+    pub breaks: Duration,
+}
+
+/// A bonded-particle simulation.
+///
+/// Built by [`Sim::new`], which bonds every pair within γ_int·(Ri + Rj) and refuses an unsafe
+/// time step; advanced by [`Sim::step`]. Fields are public so that experiment drivers can read
+/// the state and change group motions between steps; bonds and contacts must stay sorted by
+/// (i, j) (use [`Sim::cut_bonds`] to remove bonds).
+pub struct Sim {
+    /// Material (Table 1).
+    pub material: Material,
+    /// Integration parameters.
+    pub params: SimParams,
+    /// Particle state.
+    pub particles: Particles,
+    /// Motion of each group; `particles.group` indexes it. Group 0 is free by convention.
+    pub groups: Vec<GroupMotion>,
+    /// Intact bonds, sorted by (i, j).
+    pub bonds: Vec<Bond>,
+    /// Contact candidates (active or not), sorted by (i, j).
+    pub contacts: Vec<Contact>,
+    /// Steps done [-].
+    pub step: u64,
+    /// Simulated time [s].
+    pub time_s: f64,
+    /// Bonds broken in tension so far [-].
+    pub cracks_tensile: u64,
+    /// Bonds broken in shear so far [-].
+    pub cracks_shear: u64,
+    /// Σ over steps of the bonds at that step (for ns per bond-step) [-].
+    pub bond_steps: u64,
+    /// Bonds created at set-up [-].
+    pub n_bonds_initial: usize,
+    /// Critical time step √(m/k) at set-up [s].
+    pub dt_critical_s: f64,
+    /// Contact-list rebuilds done [-].
+    pub n_rebuilds: u64,
+    /// Per-stage wall times.
+    pub timers: StageTimers,
+    law: LawConsts,
+    skin_m: f64,
+    pos_ref: Vec<V3>,
+    bond_out: Vec<PairForce>,
+    contact_out: Vec<PairForce>,
+    bond_adj: Adjacency,
+    contact_adj: Adjacency,
+    rebuild: bool,
+}
+
+impl Sim {
+    /// Bond every pair within γ_int·(Ri + Rj), check dt against the critical step, and find the
+    /// contact candidates. `groups` must cover every `particles.group` (empty = one free group).
+    pub fn new(
+        material: Material,
+        params: SimParams,
+        particles: Particles,
+        mut groups: Vec<GroupMotion>,
+    ) -> Result<Self, DemError> {
+        material.validate()?;
+        params.validate()?;
+        if groups.is_empty() {
+            groups.push(GroupMotion::FREE);
+        }
+        if let Some((k, &g)) = particles.group.iter().enumerate().find(|(_, g)| **g as usize >= groups.len()) {
+            return Err(DemError::invalid(
+                format!("group of particle {k}"),
+                g,
+                format!("must be < {} (the number of groups)", groups.len()),
+            ));
+        }
+        let bonds = setup::create_bonds(&particles, &material);
+        let (dt_crit, particle) = setup::critical_time_step(&particles, &bonds, &material);
+        if params.dt_s > params.max_dt_fraction * dt_crit {
+            return Err(DemError::UnsafeTimeStep { dt_s: params.dt_s, critical_s: dt_crit, particle });
+        }
+        let (_, r_mean, _) = particles.radius_stats();
+        let skin_m = if params.skin_m > 0.0 { params.skin_m } else { 0.3 * r_mean };
+        let n = particles.len();
+        let mut sim = Sim {
+            law: material.law(),
+            material,
+            params,
+            groups,
+            n_bonds_initial: bonds.len(),
+            bond_adj: Adjacency::build(n, bonds.iter().map(|b| (b.i, b.j))),
+            bond_out: vec![PairForce::default(); bonds.len()],
+            bonds,
+            contacts: Vec::new(),
+            step: 0,
+            time_s: 0.0,
+            cracks_tensile: 0,
+            cracks_shear: 0,
+            bond_steps: 0,
+            dt_critical_s: dt_crit,
+            n_rebuilds: 0,
+            timers: StageTimers::default(),
+            skin_m,
+            pos_ref: particles.pos.clone(),
+            contact_out: Vec::new(),
+            contact_adj: Adjacency::default(),
+            particles,
+            rebuild: true,
+        };
+        sim.rebuild_contacts();
+        Ok(sim)
+    }
+
+    /// Verlet skin of the contact list [m].
+    pub fn skin_m(&self) -> f64 {
+        self.skin_m
+    }
+
+    /// Remove the bonds for which `cut(bond, contact_point)` is true (e.g. a notch); returns how
+    /// many. The contact point is Yade's x_i + (Ri − ½·pen)·n at the current positions [m].
+    pub fn cut_bonds(&mut self, mut cut: impl FnMut(&Bond, V3) -> bool) -> usize {
+        let before = self.bonds.len();
+        let k = self.kinematics();
+        let keep: Vec<bool> = self
+            .bonds
+            .iter()
+            .map(|b| {
+                let g = super::bonds::pair_geom(&k, b.i as usize, b.j as usize);
+                !cut(b, g.point(k.pos[b.i as usize]))
+            })
+            .collect();
+        let mut it = keep.iter();
+        self.bonds.retain(|_| *it.next().unwrap());
+        let removed = before - self.bonds.len();
+        if removed > 0 {
+            self.after_bond_removal();
+            self.rebuild = true;
+        }
+        removed
+    }
+
+    /// Cut every bond joining a particle with x < `x0_m` to one with x > `x0_m` whose contact
+    /// point lies below `z_max_m` (the shear box's basal notch); returns how many [-].
+    pub fn notch_plane_x(&mut self, x0_m: f64, z_max_m: f64) -> usize {
+        let pos = self.particles.pos.clone();
+        self.cut_bonds(|b, cp| {
+            let (xi, xj) = (pos[b.i as usize][0], pos[b.j as usize][0]);
+            ((xi < x0_m && xj > x0_m) || (xi > x0_m && xj < x0_m)) && cp[2] < z_max_m
+        })
+    }
+
+    fn kinematics(&self) -> Kinematics<'_> {
+        Kinematics {
+            pos: &self.particles.pos,
+            vel: &self.particles.vel,
+            ang_vel: &self.particles.ang_vel,
+            radius: &self.particles.radius,
+            dt: self.params.dt_s,
+        }
+    }
+
+    fn after_bond_removal(&mut self) {
+        self.bond_adj = Adjacency::build(self.particles.len(), self.bonds.iter().map(|b| (b.i, b.j)));
+        self.bond_out.resize(self.bonds.len(), PairForce::default());
+    }
+
+    fn after_contact_change(&mut self) {
+        self.contact_adj = Adjacency::build(self.particles.len(), self.contacts.iter().map(|c| (c.i, c.j)));
+        self.contact_out.resize(self.contacts.len(), PairForce::default());
+    }
+
+    /// Rebuild the contact candidates: pairs within Ri + Rj + skin that are not bonded, plus the
+    /// active contacts (whatever their distance), keeping the state of those already listed.
+    fn rebuild_contacts(&mut self) {
+        let p = &self.particles;
+        let pairs = grid::pairs_within(&p.pos, &p.radius, 1.0, self.skin_m);
+        let mut bi = self.bonds.iter().map(|b| (b.i, b.j)).peekable();
+        let mut old = self.contacts.iter().peekable();
+        let mut out = Vec::with_capacity(pairs.len());
+        let push_old_before = |key: (u32, u32), old: &mut std::iter::Peekable<std::slice::Iter<Contact>>, out: &mut Vec<Contact>| {
+            while let Some(c) = old.peek() {
+                if (c.i, c.j) < key {
+                    if c.active {
+                        out.push(**c);
+                    }
+                    old.next();
+                } else {
+                    break;
+                }
+            }
+        };
+        for key in pairs {
+            while bi.peek().is_some_and(|b| *b < key) {
+                bi.next();
+            }
+            if bi.peek() == Some(&key) {
+                continue;
+            }
+            push_old_before(key, &mut old, &mut out);
+            match old.peek() {
+                Some(c) if (c.i, c.j) == key => {
+                    out.push(**c);
+                    old.next();
+                }
+                _ => out.push(Contact::candidate(key.0, key.1)),
+            }
+        }
+        push_old_before((u32::MAX, u32::MAX), &mut old, &mut out);
+        self.contacts = out;
+        self.after_contact_change();
+        self.pos_ref.copy_from_slice(&self.particles.pos);
+        self.rebuild = false;
+        self.n_rebuilds += 1;
+    }
+
+    /// Advance one step; crack events of this step are pushed onto `cracks`. Never does I/O.
+    ///
+    /// Stages: contact-list rebuild (when needed) → bond law → contact law → gather and
+    /// integrate → broken bonds removed and turned into contacts → periodic finiteness check.
+    pub fn step(&mut self, cracks: &mut Vec<CrackEvent>) -> Result<(), DemError> {
+        let t0 = Instant::now();
+        if self.rebuild {
+            self.rebuild_contacts();
+        }
+        let t1 = Instant::now();
+        let law = self.law;
+        let broken: Vec<(u32, Break)> = {
+            let k = Kinematics {
+                pos: &self.particles.pos,
+                vel: &self.particles.vel,
+                ang_vel: &self.particles.ang_vel,
+                radius: &self.particles.radius,
+                dt: self.params.dt_s,
+            };
+            let broken = self
+                .bonds
+                .par_chunks_mut(PAIR_CHUNK)
+                .zip(self.bond_out.par_chunks_mut(PAIR_CHUNK))
+                .enumerate()
+                .flat_map_iter(|(c, (bs, outs))| {
+                    let mut v = Vec::new();
+                    for (m, (b, o)) in bs.iter_mut().zip(outs.iter_mut()).enumerate() {
+                        let (f, brk) = bond_force(b, &k, &law);
+                        *o = f;
+                        if let Some(x) = brk {
+                            v.push(((c * PAIR_CHUNK + m) as u32, x));
+                        }
+                    }
+                    v
+                })
+                .collect();
+            self.timers.bonds += t1.elapsed();
+            let t2 = Instant::now();
+            self.contacts.par_chunks_mut(PAIR_CHUNK).zip(self.contact_out.par_chunks_mut(PAIR_CHUNK)).for_each(
+                |(cs, outs)| {
+                    for (c, o) in cs.iter_mut().zip(outs.iter_mut()) {
+                        *o = contact_force(c, &k, &law);
+                    }
+                },
+            );
+            self.timers.contacts += t2.elapsed();
+            broken
+        };
+        let t3 = Instant::now();
+        let out = PairOutputs {
+            bond_out: &self.bond_out,
+            bond_adj: &self.bond_adj,
+            contact_out: &self.contact_out,
+            contact_adj: &self.contact_adj,
+        };
+        let max_d2 = gather_and_integrate(&mut self.particles, &self.groups, &out, &self.pos_ref, &self.params);
+        let half_skin = 0.5 * self.skin_m;
+        if max_d2 > half_skin * half_skin {
+            self.rebuild = true;
+        }
+        let t4 = Instant::now();
+        self.timers.integrate += t4 - t3;
+        self.bond_steps += self.bonds.len() as u64;
+        if !broken.is_empty() {
+            self.apply_breaks(&broken, cracks);
+        }
+        self.timers.breaks += t4.elapsed();
+        self.timers.rebuild += t1 - t0;
+        self.step += 1;
+        self.time_s += self.params.dt_s;
+        if self.step % self.params.finite_check_every == 0 {
+            self.check_finite()?;
+        }
+        Ok(())
+    }
+
+    /// Run `n` steps.
+    pub fn run(&mut self, n: u64, cracks: &mut Vec<CrackEvent>) -> Result<(), DemError> {
+        for _ in 0..n {
+            self.step(cracks)?;
+        }
+        Ok(())
+    }
+
+    fn apply_breaks(&mut self, broken: &[(u32, Break)], cracks: &mut Vec<CrackEvent>) {
+        let mut new_contacts = Vec::with_capacity(broken.len());
+        let mut remove = vec![false; self.bonds.len()];
+        for (idx, brk) in broken {
+            let b = self.bonds[*idx as usize];
+            remove[*idx as usize] = true;
+            let (ri, rj) = (self.particles.radius[b.i as usize], self.particles.radius[b.j as usize]);
+            cracks.push(CrackEvent {
+                step: self.step,
+                time_s: self.time_s,
+                x_m: brk.point[0],
+                y_m: brk.point[1],
+                z_m: brk.point[2],
+                kind: brk.kind,
+                size_m: 0.5 * (ri + rj),
+                nx: brk.normal[0],
+                ny: brk.normal[1],
+                nz: brk.normal[2],
+                energy_j: brk.energy_j,
+                i: b.i,
+                j: b.j,
+            });
+            match brk.kind {
+                CrackKind::Tensile => {
+                    self.cracks_tensile += 1;
+                    new_contacts.push(Contact::candidate(b.i, b.j));
+                }
+                CrackKind::Shear => {
+                    self.cracks_shear += 1;
+                    new_contacts.push(Contact { i: b.i, j: b.j, pen0: b.pen0, kn: b.kn, shear: b.shear, active: true });
+                }
+            }
+        }
+        let mut it = remove.iter();
+        self.bonds.retain(|_| !*it.next().unwrap());
+        self.after_bond_removal();
+        // merge the new contacts (sorted, since the bonds are) into the sorted list
+        let old = std::mem::take(&mut self.contacts);
+        let mut merged = Vec::with_capacity(old.len() + new_contacts.len());
+        let (mut a, mut b) = (old.into_iter().peekable(), new_contacts.into_iter().peekable());
+        loop {
+            let take_a = match (a.peek(), b.peek()) {
+                (Some(x), Some(y)) => (x.i, x.j) < (y.i, y.j),
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            merged.push(if take_a { a.next().unwrap() } else { b.next().unwrap() });
+        }
+        self.contacts = merged;
+        self.after_contact_change();
+    }
+
+    /// Return the first non-finite particle as an error.
+    pub fn check_finite(&self) -> Result<(), DemError> {
+        let p = &self.particles;
+        for k in 0..p.len() {
+            let bad = |v: &V3| !v.iter().all(|c| c.is_finite());
+            let quantity = if bad(&p.pos[k]) {
+                "position"
+            } else if bad(&p.vel[k]) {
+                "velocity"
+            } else if bad(&p.ang_vel[k]) {
+                "angular velocity"
+            } else {
+                continue;
+            };
+            return Err(DemError::NonFinite { step: self.step, particle: k as u32, quantity });
+        }
+        Ok(())
+    }
+
+    /// Elastic energy in bonds and active contacts [J].
+    pub fn elastic_energy(&self) -> f64 {
+        let k = self.kinematics();
+        self.bonds.iter().map(|b| bond_energy(b, &k, &self.law)).sum::<f64>()
+            + self.contacts.iter().map(|c| contact_energy(c, &k, &self.law)).sum::<f64>()
+    }
+
+    /// Number of active frictional contacts [-].
+    pub fn n_active_contacts(&self) -> usize {
+        self.contacts.iter().filter(|c| c.active).count()
+    }
+
+    /// Bytes held by the particle state and its per-particle workspace.
+    pub fn bytes_particles(&self) -> usize {
+        let n = self.particles.len();
+        n * (5 * 24 + 3 * 8 + 2) + n * 24 + 2 * 4 * (n + 1)
+    }
+
+    /// Bytes per bond: the bond, its scratch and its two adjacency entries.
+    pub fn bytes_per_bond() -> usize {
+        std::mem::size_of::<Bond>() + std::mem::size_of::<PairForce>() + 8
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::packing::{GenerateSpec, generate};
+    use rand::Rng as _;
+
+    fn pair_sim(dt: f64, damping: f64) -> Sim {
+        let r = 1e-3;
+        let p = Particles::new(vec![[0.0; 3], [2.0 * r, 0.0, 0.0]], vec![r, 1.5 * r], 2500.0).unwrap();
+        let params = SimParams { dt_s: dt, damping, ..SimParams::default() };
+        Sim::new(Material::default(), params, p, vec![]).unwrap()
+    }
+
+    #[test]
+    fn bonded_pair_oscillates_at_sqrt_kn_over_m_eff() {
+        let mut s = pair_sim(1e-9, 0.0);
+        assert_eq!(s.bonds.len(), 1);
+        let kn = s.bonds[0].kn;
+        let (m1, m2) = (s.particles.mass(0), s.particles.mass(1));
+        let period = 2.0 * std::f64::consts::PI * (m1 * m2 / (m1 + m2) / kn).sqrt();
+        s.params.dt_s = period / 400.0;
+        let d_eq = 2e-3;
+        s.particles.pos[1][0] += 1e-8; // small stretch, far from the tensile limit
+        let mut cracks = Vec::new();
+        let mut crossings = Vec::new();
+        let mut prev = s.particles.pos[1][0] - s.particles.pos[0][0] - d_eq;
+        for _ in 0..4000 {
+            s.step(&mut cracks).unwrap();
+            let x = s.particles.pos[1][0] - s.particles.pos[0][0] - d_eq;
+            if prev > 0.0 && x <= 0.0 {
+                crossings.push(s.time_s - s.params.dt_s * x / (x - prev));
+            }
+            prev = x;
+        }
+        assert!(cracks.is_empty());
+        assert!(crossings.len() >= 8);
+        let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        assert!((measured / period - 1.0).abs() < 2e-4, "period {measured} vs {period}");
+    }
+
+    #[test]
+    fn critical_dt_is_enforced() {
+        let s = pair_sim(1e-9, 0.4);
+        let crit = s.dt_critical_s;
+        let r = 1e-3;
+        let p = Particles::new(vec![[0.0; 3], [2.0 * r, 0.0, 0.0]], vec![r, 1.5 * r], 2500.0).unwrap();
+        let params = SimParams { dt_s: 1.01 * crit, ..SimParams::default() };
+        let e = Sim::new(Material::default(), params, p, vec![]).err().unwrap();
+        assert!(matches!(e, DemError::UnsafeTimeStep { .. }));
+        assert!(e.to_string().starts_with("time step dt = "), "{e}");
+    }
+
+    fn cluster(seed: u64) -> Sim {
+        let spec = GenerateSpec { box_m: [0.012, 0.012, 0.012], mean_radius_m: 0.0015, radius_spread: 0.3, porosity: 0.45, seed };
+        let (pk, _) = generate(&spec).unwrap();
+        let p = Particles::new(pk.pos, pk.radius, 2500.0).unwrap();
+        let mut s = Sim::new(Material::default(), SimParams { dt_s: 1.0, damping: 0.0, max_dt_fraction: 1e9, ..SimParams::default() }, p, vec![]).unwrap();
+        s.params.dt_s = 0.05 * s.dt_critical_s;
+        let mut rng = crate::rng::stream(seed, 1);
+        for k in 0..s.particles.len() {
+            for a in 0..3 {
+                s.particles.vel[k][a] = rng.random_range(-1e-3..1e-3);
+                s.particles.ang_vel[k][a] = rng.random_range(-1.0..1.0);
+            }
+        }
+        s
+    }
+
+    /// A simple cubic lattice of touching equal spheres (bonds have pen₀ = 0, so the branch
+    /// vectors of the shear law equal the torque arms and the law is conservative).
+    fn lattice(seed: u64) -> Sim {
+        let r = 1e-3;
+        let mut pos = Vec::new();
+        for x in 0..4 {
+            for y in 0..4 {
+                for z in 0..4 {
+                    pos.push([x as f64 * 2.0 * r, y as f64 * 2.0 * r, z as f64 * 2.0 * r]);
+                }
+            }
+        }
+        let n = pos.len();
+        let p = Particles::new(pos, vec![r; n], 2500.0).unwrap();
+        let mut s = Sim::new(Material::default(), SimParams { dt_s: 1e-12, damping: 0.0, ..SimParams::default() }, p, vec![]).unwrap();
+        s.params.dt_s = 0.05 * s.dt_critical_s;
+        let mut rng = crate::rng::stream(seed, 1);
+        for k in 0..s.particles.len() {
+            for a in 0..3 {
+                s.particles.vel[k][a] = rng.random_range(-1e-3..1e-3);
+                s.particles.ang_vel[k][a] = rng.random_range(-1.0..1.0);
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn energy_is_conserved_without_damping() {
+        let mut s = lattice(5);
+        assert_eq!(s.bonds.len(), 3 * 4 * 4 * 3);
+        assert!(s.bonds.len() > 50, "{} bonds", s.bonds.len());
+        let mut cracks = Vec::new();
+        let e0 = s.particles.kinetic_energy() + s.elastic_energy();
+        let mut worst: f64 = 0.0;
+        let mut max_el: f64 = 0.0;
+        for _ in 0..40 {
+            s.run(100, &mut cracks).unwrap();
+            let el = s.elastic_energy();
+            max_el = max_el.max(el);
+            let e = s.particles.kinetic_energy() + el;
+            worst = worst.max((e / e0 - 1.0).abs());
+        }
+        assert!(cracks.is_empty());
+        assert!(max_el > 0.2 * e0, "energy must go through the bonds");
+        assert!(worst < 5e-3, "relative energy drift {worst}");
+    }
+
+    #[test]
+    fn momentum_is_conserved_without_boundaries() {
+        let mut s = cluster(9);
+        let p0 = s.particles.momentum();
+        let scale_p: f64 = (0..s.particles.len()).map(|k| s.particles.mass(k) * 1e-3).sum();
+        let mut cracks = Vec::new();
+        s.run(2000, &mut cracks).unwrap();
+        let p1 = s.particles.momentum();
+        for a in 0..3 {
+            assert!((p1[a] - p0[a]).abs() < 1e-12 * scale_p, "axis {a}: {} → {}", p0[a], p1[a]);
+        }
+    }
+}
