@@ -306,10 +306,15 @@ pub struct SimSummary {
     pub steps: u64,
     /// Wall time of the stepping [s].
     pub wall_s: f64,
+    /// Process CPU time (user + system, all threads) of the stepping, from /proc [s]; null
+    /// where unavailable. On a loaded machine, `cpu_s` at 1 thread is the honest cost.
+    pub cpu_s: Option<f64>,
     /// Rayon threads [-].
     pub threads: usize,
     /// Stepping wall time per bond and step [ns].
     pub ns_per_bond_step: f64,
+    /// CPU time per bond and step, all threads summed [ns].
+    pub cpu_ns_per_bond_step: Option<f64>,
     /// Memory per particle, state and workspace [B].
     pub bytes_per_particle: f64,
     /// Memory per bond: bond, scratch, adjacency [B].
@@ -340,8 +345,10 @@ pub fn run_config(
     let mut cracks = Vec::new();
     let mut samples = Vec::new();
     let t0 = Instant::now();
+    let c0 = process_cpu_s();
     let result = uniaxial::run(&mut sim, &setup, &spec, &mut cracks, &mut samples, &mut observer)?;
     let wall_s = t0.elapsed().as_secs_f64();
+    let cpu_s = c0.zip(process_cpu_s()).map(|(a, b)| b - a);
     let n = sim.particles.len();
     let tm = sim.timers;
     let summary = SimSummary {
@@ -356,6 +363,8 @@ pub fn run_config(
         dt_critical_s: sim.dt_critical_s,
         steps: sim.step,
         wall_s,
+        cpu_s,
+        cpu_ns_per_bond_step: cpu_s.map(|c| c * 1e9 / sim.bond_steps.max(1) as f64),
         threads: rayon::current_num_threads(),
         ns_per_bond_step: wall_s * 1e9 / sim.bond_steps.max(1) as f64,
         bytes_per_particle: sim.bytes_particles() as f64 / n as f64,
@@ -366,6 +375,17 @@ pub fn run_config(
         result,
     };
     Ok((summary, samples, cracks, sim))
+}
+
+/// User + system CPU time of this process [s], from `/proc/self/stat` (Linux; clock ticks of
+/// 10 ms assumed, the kernel's USER_HZ on every mainstream platform).
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }
 
 fn csv_bytes<T: Serialize>(rows: impl Iterator<Item = T>) -> Result<Vec<u8>> {
@@ -447,12 +467,13 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
     write_string_atomic(&out.join("summary.json"), &(serde_json::to_string_pretty(&summary)? + "\n"))?;
     let r = &summary.result;
     g.info(format!(
-        "{stem}: {} particles, {} bonds, {} steps in {:.1} s ({:.1} ns per bond-step, {} threads)\n  E = {:.2} GPa, peak {:.2} MPa at ε = {:.3e}, cracks at peak {} tensile / {} shear → {}",
+        "{stem}: {} particles, {} bonds, {} steps in {:.1} s ({:.1} ns per bond-step wall, {:.1} CPU, {} threads)\n  E = {:.2} GPa, peak {:.2} MPa at ε = {:.3e}, cracks at peak {} tensile / {} shear → {}",
         summary.particles,
         summary.bonds,
         summary.steps,
         summary.wall_s,
         summary.ns_per_bond_step,
+        summary.cpu_ns_per_bond_step.unwrap_or(f64::NAN),
         summary.threads,
         r.young_modulus_pa / 1e9,
         r.peak_stress_pa / 1e6,

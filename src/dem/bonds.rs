@@ -82,6 +82,8 @@ pub struct PairGeom {
     pub n: V3,
     /// Centre distance D [m].
     pub dist: f64,
+    /// 1/D [1/m].
+    pub inv_dist: f64,
     /// Penetration Ri + Rj − D [m].
     pub pen: f64,
     /// Radius of i [m].
@@ -103,33 +105,40 @@ impl PairGeom {
 pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
     let d = sub(k.pos[j], k.pos[i]);
     let dist = norm(d);
+    let inv_dist = 1.0 / dist;
     let (ri, rj) = (k.radius[i], k.radius[j]);
-    PairGeom { n: scale(d, 1.0 / dist), dist, pen: ri + rj - dist, ri, rj }
+    PairGeom { n: scale(d, inv_dist), dist, inv_dist, pen: ri + rj - dist, ri, rj }
 }
 
 /// Carry the shear force `s` [N] of pair (i, j) over one step and add −ks·Δu_s.
+///
+/// ```text
+/// Δv     = v_j − v_i
+/// θ_⊥    = (dt/D)·(n × Δv)                 rotation of the normal over the step (= n_prev × n,
+///                                          with n_prev from the leapfrog positions x − v·dt and
+///                                          |x_j − x_i| one step ago taken as D)
+/// θ_∥    = ½·dt·((ω_i + ω_j)·n)·n          mean spin about the normal
+/// Fs    ← Fs − Fs × θ_⊥;  Fs ← Fs − Fs × θ_∥;  Fs ← Fs − (n·Fs)·n
+/// v_s    = α·(Δv − (n·Δv)·n) − (Ri·ω_i + Rj·ω_j) × n,   α = (Ri + Rj)/D
+/// Fs    ← Fs − ks·dt·v_s
+/// ```
 #[inline(always)]
 pub fn update_shear(k: &Kinematics, i: usize, j: usize, g: &PairGeom, s: V3, ks: f64) -> V3 {
     let dt = k.dt;
-    let (vi, vj, wi, wj) = (k.vel[i], k.vel[j], k.ang_vel[i], k.ang_vel[j]);
+    let (wi, wj) = (k.ang_vel[i], k.ang_vel[j]);
     let n = g.n;
-    // the normal one step ago, from the previous positions x − v·dt (leapfrog)
-    let dp = sub(sub(k.pos[j], scale(vj, dt)), sub(k.pos[i], scale(vi, dt)));
-    let n_prev = scale(dp, 1.0 / norm2(dp).sqrt());
-    let orth = cross(n_prev, n);
+    let dv = sub(k.vel[j], k.vel[i]);
+    let orth = scale(cross(n, dv), dt * g.inv_dist);
     let mut s = sub(s, cross(s, orth));
     let twist = scale(n, 0.5 * dt * dot(add(wi, wj), n));
     s = sub(s, cross(s, twist));
     s = sub(s, scale(n, dot(n, s)));
-    // relative velocity of the contact surfaces of j with respect to i, Yade's
-    // avoidGranularRatcheting form: constant branches Ri·n, −Rj·n and the translation scaled
-    // by α = (Ri + Rj)/D
-    let alpha = (g.ri + g.rj) / g.dist;
-    let vrel = add(
-        scale(sub(vj, vi), alpha),
-        sub(cross(wj, scale(n, -g.rj)), cross(wi, scale(n, g.ri))),
-    );
-    let vs = sub(vrel, scale(n, dot(n, vrel)));
+    // tangential relative velocity of the contact surfaces of j with respect to i, Yade's
+    // avoidGranularRatcheting form: constant branches Ri·n, −Rj·n, translation scaled by α
+    let alpha = (g.ri + g.rj) * g.inv_dist;
+    let dv_t = sub(dv, scale(n, dot(n, dv)));
+    let spin = add(scale(wi, g.ri), scale(wj, g.rj));
+    let vs = sub(scale(dv_t, alpha), cross(spin, n));
     sub(s, scale(vs, ks * dt))
 }
 
@@ -160,10 +169,12 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
         return (PairForce::default(), Some(brk));
     }
     let mut s = update_shear(k, i, j, &g, b.shear, ks);
-    let fs = norm(s);
+    let fs2 = norm2(s);
     let fs_max = law.cohesion_pa * area + fn_n * law.tan_bond;
     let mut brk = None;
-    if fs > fs_max {
+    // |Fs| > Fs,max without a square root on the intact path
+    if fs_max < 0.0 || fs2 > fs_max * fs_max {
+        let fs = fs2.sqrt();
         let energy_j = 0.5 * (fn_n * fn_n / b.kn + fs * fs / ks);
         brk = Some(Break { kind: CrackKind::Shear, point: g.point(k.pos[i]), normal: g.n, energy_j });
         let cap = (fn_n * law.tan_contact).max(0.0);

@@ -9,7 +9,7 @@
 //! interaction, no longer cohesive), so in tension it separates at the next step.
 
 use super::bonds::{Kinematics, PairForce, pair_force, pair_geom, update_shear};
-use super::math::{norm, norm2, scale};
+use super::math::{norm2, scale};
 use super::params::LawConsts;
 
 /// A candidate pair of the contact list, frictional when active.
@@ -58,10 +58,11 @@ pub fn contact_force(c: &mut Contact, k: &Kinematics, law: &LawConsts) -> PairFo
     }
     let fn_n = c.kn * dd;
     let mut s = update_shear(k, i, j, &g, c.shear, law.ks_over_kn * c.kn);
-    let fs = norm(s);
+    let fs2 = norm2(s);
     let cap = fn_n * law.tan_contact;
-    if fs > cap {
-        s = if fs > 0.0 { scale(s, cap / fs) } else { [0.0; 3] };
+    if fs2 > cap * cap {
+        let fs = fs2.sqrt();
+        s = scale(s, cap / fs);
     }
     c.shear = s;
     pair_force(&g, fn_n, s)
@@ -104,7 +105,7 @@ mod tests {
         let f = contact_force(&mut c, &k, &law);
         let fn_n = m.kn(r, r) * delta;
         assert!((f.f_i[0] + fn_n).abs() < 1e-9 * fn_n);
-        assert!((norm(c.shear) - fn_n * law.tan_contact).abs() < 1e-9 * fn_n);
+        assert!((crate::dem::math::norm(c.shear) - fn_n * law.tan_contact).abs() < 1e-9 * fn_n);
         assert!(c.shear[1] < 0.0, "friction opposes the slide of j");
         // separate: the contact goes inactive and exerts nothing
         let pos = [[0.0; 3], [2.0 * r + 1e-9, 0.0, 0.0]];

@@ -1,0 +1,91 @@
+//! DEM benches: one step of the reference prism at 1 and 2 threads (throughput = bonds, so the
+//! figure is time per bond-step), one step at 10⁴ and 10⁵ particles (linear cost), grid build.
+//!
+//! Run: `cargo bench --bench dem`
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use rand::Rng as _;
+use riedel::dem::experiment::uniaxial::{self, Loading, UniaxialSpec};
+use riedel::dem::packing::load_csv;
+use riedel::dem::{Material, Particles, Sim, SimParams, grid, setup};
+
+fn sim_from(pos: Vec<[f64; 3]>, radius: Vec<f64>) -> Sim {
+    let m = Material::default();
+    let p = Particles::new(pos, radius, m.density_kg_m3).unwrap();
+    let dt = setup::p_wave_time_step(&p, &m, 0.5);
+    let mut sim = Sim::new(m, SimParams { dt_s: dt, ..SimParams::default() }, p, vec![]).unwrap();
+    uniaxial::prepare(&mut sim, &UniaxialSpec::new(Loading::Compression)).unwrap();
+    sim
+}
+
+fn prism() -> Sim {
+    let pk = load_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings/uniax_packing.csv")).unwrap();
+    sim_from(pk.pos, pk.radius)
+}
+
+/// A jittered cubic lattice of `n` spheres (±30 % radii around 1 mm): fast to build at any size.
+fn lattice(n: usize, seed: u64) -> Sim {
+    let side = (n as f64).cbrt().ceil() as usize;
+    let r = 1e-3;
+    let mut rng = riedel::rng::stream(seed, 0);
+    let mut pos = Vec::with_capacity(n);
+    let mut radius = Vec::with_capacity(n);
+    'outer: for z in 0..side {
+        for y in 0..side {
+            for x in 0..side {
+                if pos.len() == n {
+                    break 'outer;
+                }
+                let j = |rng: &mut riedel::rng::Rng| rng.random_range(-0.05 * r..0.05 * r);
+                pos.push([2.0 * r * x as f64 + j(&mut rng), 2.0 * r * y as f64 + j(&mut rng), 2.0 * r * z as f64 + j(&mut rng)]);
+                radius.push(rng.random_range(0.85 * r..1.15 * r));
+            }
+        }
+    }
+    sim_from(pos, radius)
+}
+
+fn bench_prism(c: &mut Criterion) {
+    let mut g = c.benchmark_group("prism_step");
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut sim = prism();
+        g.throughput(Throughput::Elements(sim.bonds.len() as u64));
+        let mut cracks = Vec::new();
+        g.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, _| {
+            pool.install(|| b.iter(|| sim.step(black_box(&mut cracks)).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn bench_scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("lattice_step");
+    g.sample_size(20);
+    for n in [10_000usize, 100_000] {
+        let mut sim = lattice(n, 1);
+        g.throughput(Throughput::Elements(sim.bonds.len() as u64));
+        let mut cracks = Vec::new();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        g.bench_with_input(BenchmarkId::new("particles_1thread", n), &n, |b, _| {
+            pool.install(|| b.iter(|| sim.step(black_box(&mut cracks)).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn bench_grid(c: &mut Criterion) {
+    let sim = lattice(10_000, 2);
+    let mut g = c.benchmark_group("grid");
+    g.throughput(Throughput::Elements(sim.particles.len() as u64));
+    g.bench_function("pairs_within_10k", |b| {
+        b.iter(|| grid::pairs_within(black_box(&sim.particles.pos), &sim.particles.radius, 1.3, 0.0))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_prism, bench_scaling, bench_grid);
+criterion_main!(benches);
