@@ -16,13 +16,24 @@ fn sim_from(pos: Vec<[f64; 3]>, radius: Vec<f64>) -> Sim {
     let m = Material::default();
     let p = Particles::new(pos, radius, m.density_kg_m3).unwrap();
     let dt = setup::p_wave_time_step(&p, &m, 0.5);
-    let mut sim = Sim::new(m, SimParams { dt_s: dt, ..SimParams::default() }, p, vec![]).unwrap();
+    let mut sim = Sim::new(
+        m,
+        SimParams {
+            dt_s: dt,
+            ..SimParams::default()
+        },
+        p,
+        vec![],
+    )
+    .unwrap();
     uniaxial::prepare(&mut sim, &UniaxialSpec::new(Loading::Compression)).unwrap();
     sim
 }
 
 fn prism() -> Sim {
-    let pk = load_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings/uniax_packing.csv")).unwrap();
+    let pk =
+        load_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings/uniax_packing.csv"))
+            .unwrap();
     sim_from(pk.pos, pk.radius)
 }
 
@@ -40,7 +51,11 @@ fn lattice(n: usize, seed: u64) -> Sim {
                     break 'outer;
                 }
                 let j = |rng: &mut riedel::rng::Rng| rng.random_range(-0.05 * r..0.05 * r);
-                pos.push([2.0 * r * x as f64 + j(&mut rng), 2.0 * r * y as f64 + j(&mut rng), 2.0 * r * z as f64 + j(&mut rng)]);
+                pos.push([
+                    2.0 * r * x as f64 + j(&mut rng),
+                    2.0 * r * y as f64 + j(&mut rng),
+                    2.0 * r * z as f64 + j(&mut rng),
+                ]);
                 radius.push(rng.random_range(0.85 * r..1.15 * r));
             }
         }
@@ -51,7 +66,10 @@ fn lattice(n: usize, seed: u64) -> Sim {
 fn bench_prism(c: &mut Criterion) {
     let mut g = c.benchmark_group("prism_step");
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let mut sim = prism();
         g.throughput(Throughput::Elements(sim.bonds.len() as u64));
         let mut cracks = Vec::new();
@@ -69,7 +87,10 @@ fn bench_scaling(c: &mut Criterion) {
         let mut sim = lattice(n, 1);
         g.throughput(Throughput::Elements(sim.bonds.len() as u64));
         let mut cracks = Vec::new();
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         g.bench_with_input(BenchmarkId::new("particles_1thread", n), &n, |b, _| {
             pool.install(|| b.iter(|| sim.step(black_box(&mut cracks)).unwrap()))
         });
@@ -82,7 +103,14 @@ fn bench_grid(c: &mut Criterion) {
     let mut g = c.benchmark_group("grid");
     g.throughput(Throughput::Elements(sim.particles.len() as u64));
     g.bench_function("pairs_within_10k", |b| {
-        b.iter(|| grid::pairs_within(black_box(&sim.particles.pos), &sim.particles.radius, 1.3, 0.0))
+        b.iter(|| {
+            grid::pairs_within(
+                black_box(&sim.particles.pos),
+                &sim.particles.radius,
+                1.3,
+                0.0,
+            )
+        })
     });
     g.finish();
 }

@@ -10,11 +10,25 @@ use riedel::dem::packing::load_csv;
 use riedel::dem::{Material, Particles, Sim, SimParams, setup};
 
 fn packing_sim(file: &str) -> Sim {
-    let pk = load_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings").join(file)).unwrap();
+    let pk = load_csv(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("sims/packings")
+            .join(file),
+    )
+    .unwrap();
     let m = Material::default();
     let p = Particles::new(pk.pos, pk.radius, m.density_kg_m3).unwrap();
     let dt = setup::p_wave_time_step(&p, &m, 0.5);
-    Sim::new(m, SimParams { dt_s: dt, ..SimParams::default() }, p, vec![]).unwrap()
+    Sim::new(
+        m,
+        SimParams {
+            dt_s: dt,
+            ..SimParams::default()
+        },
+        p,
+        vec![],
+    )
+    .unwrap()
 }
 
 #[test]
@@ -52,30 +66,51 @@ max_steps = 40000
 fn small_generated_compression_has_elastic_branch_peak_and_cracks() {
     let cfg = SimConfig::from_toml_str(SMALL).unwrap();
     let pk = load_packing(&cfg, Path::new(".")).unwrap();
-    let (sum, samples, cracks, _) = run_config(&cfg, "small", pk, |_, _| ControlFlow::Continue(())).unwrap();
+    let (sum, samples, cracks, _) =
+        run_config(&cfg, "small", pk, |_, _| ControlFlow::Continue(())).unwrap();
     let r = &sum.result;
-    assert!(sum.particles > 150 && sum.particles < 600, "{} particles", sum.particles);
+    assert!(
+        sum.particles > 150 && sum.particles < 600,
+        "{} particles",
+        sum.particles
+    );
     assert_eq!(r.stop, uniaxial::StopReason::PostPeak, "{r:?}");
-    assert!(r.young_modulus_pa > 1e9 && r.young_modulus_pa < 15e9, "E = {}", r.young_modulus_pa);
+    assert!(
+        r.young_modulus_pa > 1e9 && r.young_modulus_pa < 15e9,
+        "E = {}",
+        r.young_modulus_pa
+    );
     assert!(r.peak_stress_pa > 1e6, "peak {}", r.peak_stress_pa);
     assert!(r.cracks_tensile + r.cracks_shear > 0);
-    assert_eq!(cracks.len() as u64, r.cracks_tensile_final + r.cracks_shear_final);
+    assert_eq!(
+        cracks.len() as u64,
+        r.cracks_tensile_final + r.cracks_shear_final
+    );
     // linear elastic branch: between 10 and 50 % of the peak the secant modulus stays within
     // 15 % of the fitted slope
     let fit: Vec<_> = samples
         .iter()
-        .filter(|s| s.step < r.step_at_peak && (0.1..0.5).contains(&(s.stress_pa / r.peak_stress_pa)))
+        .filter(|s| {
+            s.step < r.step_at_peak && (0.1..0.5).contains(&(s.stress_pa / r.peak_stress_pa))
+        })
         .collect();
     assert!(fit.len() > 20);
     let (a, b) = (fit[fit.len() / 4], fit[3 * fit.len() / 4]);
     let chord = (b.stress_pa - a.stress_pa) / (b.strain - a.strain);
-    assert!((chord / r.young_modulus_pa - 1.0).abs() < 0.15, "chord {chord} vs E {}", r.young_modulus_pa);
+    assert!(
+        (chord / r.young_modulus_pa - 1.0).abs() < 0.15,
+        "chord {chord} vs E {}",
+        r.young_modulus_pa
+    );
     // after the peak the stress fell below half of it
     assert!(samples.last().unwrap().stress_pa < 0.5 * r.peak_stress_pa);
 }
 
 fn run_in_pool(threads: usize, steps: u64) -> (Sim, Vec<riedel::dem::CrackEvent>) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let mut cfg = SimConfig::from_toml_str(SMALL).unwrap();
         cfg.experiment.strain_rate_per_s = 20.0;
@@ -90,14 +125,19 @@ fn run_in_pool(threads: usize, steps: u64) -> (Sim, Vec<riedel::dem::CrackEvent>
 }
 
 fn bits(v: &[[f64; 3]]) -> Vec<u64> {
-    v.iter().flat_map(|x| x.iter().map(|c| c.to_bits())).collect()
+    v.iter()
+        .flat_map(|x| x.iter().map(|c| c.to_bits()))
+        .collect()
 }
 
 #[test]
 fn state_is_bit_identical_for_1_and_2_threads() {
     let (a, ca) = run_in_pool(1, 2500);
     let (b, cb) = run_in_pool(2, 2500);
-    assert!(!ca.is_empty(), "the run must break bonds to test the bookkeeping");
+    assert!(
+        !ca.is_empty(),
+        "the run must break bonds to test the bookkeeping"
+    );
     assert!(a.n_active_contacts() > 0 || a.cracks_shear == 0);
     assert_eq!(ca, cb);
     let (pa, pb) = (&a.particles, &b.particles);
@@ -122,18 +162,31 @@ fn bad_configs_give_clear_errors() {
     assert!(e.contains("unknown field `strain_rat`"), "{e}");
     // bad material value
     let e = err_of(&format!("[material]\nyoung_modulus_pa = -5.0\n{SMALL}"));
-    assert!(e.ends_with("material.young_modulus_pa = -5 must be finite and > 0"), "{e}");
+    assert!(
+        e.ends_with("material.young_modulus_pa = -5 must be finite and > 0"),
+        "{e}"
+    );
     // missing packing
     let e = err_of("[packing]\n[experiment]\nkind = \"uniaxial\"\nloading = \"tension\"\n");
-    assert!(e.contains("packing = empty must give `file` or `generate`"), "{e}");
+    assert!(
+        e.contains("packing = empty must give `file` or `generate`"),
+        "{e}"
+    );
     // negative radius in a packing file
     let f = dir.path().join("neg.csv");
     std::fs::write(&f, "x_m,y_m,z_m,radius_m\n0,0,0,0.001\n0.002,0,0,-0.002\n").unwrap();
     let cfg_path = dir.path().join("neg.toml");
-    std::fs::write(&cfg_path, "[packing]\nfile = \"neg.csv\"\n[experiment]\nkind = \"uniaxial\"\nloading = \"tension\"\n").unwrap();
+    std::fs::write(
+        &cfg_path,
+        "[packing]\nfile = \"neg.csv\"\n[experiment]\nkind = \"uniaxial\"\nloading = \"tension\"\n",
+    )
+    .unwrap();
     let cfg = load_config(&cfg_path).unwrap();
     let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
-    assert!(e.ends_with("neg.csv row 3: radius_m = -0.002 must be > 0"), "{e}");
+    assert!(
+        e.ends_with("neg.csv row 3: radius_m = -0.002 must be > 0"),
+        "{e}"
+    );
     // empty packing
     std::fs::write(&f, "x_m,y_m,z_m,radius_m\n").unwrap();
     let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
@@ -141,16 +194,31 @@ fn bad_configs_give_clear_errors() {
     // missing packing file
     std::fs::remove_file(&f).unwrap();
     let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
-    assert!(e.contains("cannot read packing") && e.contains("neg.csv"), "{e}");
+    assert!(
+        e.contains("cannot read packing") && e.contains("neg.csv"),
+        "{e}"
+    );
     // missing config file
-    let e = format!("{:#}", load_config(&dir.path().join("nope.toml")).unwrap_err());
+    let e = format!(
+        "{:#}",
+        load_config(&dir.path().join("nope.toml")).unwrap_err()
+    );
     assert!(e.starts_with("cannot read config"), "{e}");
     // dt above the critical step
-    let cfg = SimConfig::from_toml_str(&format!("{SMALL}\n[time]\ndt_rule = \"fixed\"\ndt_s = 1e-5\n")).unwrap();
+    let cfg = SimConfig::from_toml_str(&format!(
+        "{SMALL}\n[time]\ndt_rule = \"fixed\"\ndt_s = 1e-5\n"
+    ))
+    .unwrap();
     let pk = load_packing(&cfg, Path::new(".")).unwrap();
     let e = build_sim(&cfg, pk.0).err().unwrap().to_string();
-    assert!(e.starts_with("time step dt = 1.0000e-5 s exceeds the critical time step"), "{e}");
+    assert!(
+        e.starts_with("time step dt = 1.0000e-5 s exceeds the critical time step"),
+        "{e}"
+    );
     // dt_s without the fixed rule
     let e = err_of(&format!("{SMALL}\n[time]\ndt_s = 1e-7\n"));
-    assert!(e.contains("time.dt_s = 0.0000001 is only used with dt_rule = \"fixed\""), "{e}");
+    assert!(
+        e.contains("time.dt_s = 0.0000001 is only used with dt_rule = \"fixed\""),
+        "{e}"
+    );
 }

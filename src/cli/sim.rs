@@ -31,7 +31,9 @@ use clap::Args;
 use serde::{Deserialize, Serialize};
 
 use super::Global;
-use crate::dem::experiment::uniaxial::{self, Loading, Sample, UniaxialResult, UniaxialSetup, UniaxialSpec};
+use crate::dem::experiment::uniaxial::{
+    self, Loading, Sample, UniaxialResult, UniaxialSetup, UniaxialSpec,
+};
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::{CrackEvent, DemError, Material, Particles, Sim, SimParams, setup, vtk};
 use crate::io::{write_atomic, write_string_atomic};
@@ -194,7 +196,11 @@ pub struct OutputConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        OutputConfig { record_every: 10, vtk_every: 0, vtk_final: false }
+        OutputConfig {
+            record_every: 10,
+            vtk_every: 0,
+            vtk_final: false,
+        }
     }
 }
 
@@ -213,22 +219,48 @@ impl SimConfig {
             (Some(_), None) => {}
             (None, Some(g)) => g.validate()?,
             (Some(_), Some(_)) => {
-                return Err(DemError::invalid("packing", "file and generate", "must give only one of `file` or `generate`"));
+                return Err(DemError::invalid(
+                    "packing",
+                    "file and generate",
+                    "must give only one of `file` or `generate`",
+                ));
             }
-            (None, None) => return Err(DemError::invalid("packing", "empty", "must give `file` or `generate`")),
+            (None, None) => {
+                return Err(DemError::invalid(
+                    "packing",
+                    "empty",
+                    "must give `file` or `generate`",
+                ));
+            }
         }
         let t = &self.time;
         crate::dem::error::positive("time.dt_factor", t.dt_factor)?;
         crate::dem::error::positive("time.skin_radii", t.skin_radii)?;
         match (t.dt_rule, t.dt_s) {
-            (DtRule::Fixed, None) => return Err(DemError::invalid("time.dt_s", "missing", "is required by dt_rule = \"fixed\"")),
+            (DtRule::Fixed, None) => {
+                return Err(DemError::invalid(
+                    "time.dt_s",
+                    "missing",
+                    "is required by dt_rule = \"fixed\"",
+                ));
+            }
             (DtRule::Fixed, Some(dt)) => crate::dem::error::positive("time.dt_s", dt)?,
             (_, Some(dt)) => {
-                return Err(DemError::invalid("time.dt_s", dt, "is only used with dt_rule = \"fixed\""));
+                return Err(DemError::invalid(
+                    "time.dt_s",
+                    dt,
+                    "is only used with dt_rule = \"fixed\"",
+                ));
             }
             _ => {}
         }
-        let p = SimParams { dt_s: 1.0, damping: t.damping, gravity_m_s2: t.gravity_m_s2, max_dt_fraction: t.max_dt_fraction, ..SimParams::default() };
+        let p = SimParams {
+            dt_s: 1.0,
+            damping: t.damping,
+            gravity_m_s2: t.gravity_m_s2,
+            max_dt_fraction: t.max_dt_fraction,
+            ..SimParams::default()
+        };
         p.validate()?;
         self.experiment.uniaxial().validate()?;
         if self.output.record_every == 0 {
@@ -240,14 +272,22 @@ impl SimConfig {
 
 /// Read, parse and validate a config file.
 pub fn load_config(path: &Path) -> Result<SimConfig> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read config {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read config {}", path.display()))?;
     SimConfig::from_toml_str(&text).with_context(|| format!("config {}", path.display()))
 }
 
 /// The packing of a config: (spheres, where from, generator report).
-pub fn load_packing(cfg: &SimConfig, base: &Path) -> Result<(Packing, String, Option<GenerateReport>)> {
+pub fn load_packing(
+    cfg: &SimConfig,
+    base: &Path,
+) -> Result<(Packing, String, Option<GenerateReport>)> {
     if let Some(f) = &cfg.packing.file {
-        let path = if f.is_absolute() { f.clone() } else { base.join(f) };
+        let path = if f.is_absolute() {
+            f.clone()
+        } else {
+            base.join(f)
+        };
         Ok((packing::load_csv(&path)?, path.display().to_string(), None))
     } else {
         let spec = cfg.packing.generate.as_ref().expect("validated");
@@ -346,7 +386,14 @@ pub fn run_config(
     let mut samples = Vec::new();
     let t0 = Instant::now();
     let c0 = process_cpu_s();
-    let result = uniaxial::run(&mut sim, &setup, &spec, &mut cracks, &mut samples, &mut observer)?;
+    let result = uniaxial::run(
+        &mut sim,
+        &setup,
+        &spec,
+        &mut cracks,
+        &mut samples,
+        &mut observer,
+    )?;
     let wall_s = t0.elapsed().as_secs_f64();
     let cpu_s = c0.zip(process_cpu_s()).map(|(a, b)| b - a);
     let n = sim.particles.len();
@@ -370,7 +417,8 @@ pub fn run_config(
         bytes_per_particle: sim.bytes_particles() as f64 / n as f64,
         bytes_per_bond: Sim::bytes_per_bond(),
         contact_rebuilds: sim.n_rebuilds,
-        stage_s: [tm.rebuild, tm.bonds, tm.contacts, tm.integrate, tm.breaks].map(|d| d.as_secs_f64()),
+        stage_s: [tm.rebuild, tm.bonds, tm.contacts, tm.integrate, tm.breaks]
+            .map(|d| d.as_secs_f64()),
         setup,
         result,
     };
@@ -399,9 +447,20 @@ fn csv_bytes<T: Serialize>(rows: impl Iterator<Item = T>) -> Result<Vec<u8>> {
 /// Run `riedel sim`.
 pub fn run(args: SimArgs, g: Global) -> Result<()> {
     let cfg = load_config(&args.config)?;
-    let stem = args.config.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "sim".into());
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("sims/out").join(&stem));
-    let base = args.config.parent().map(Path::to_path_buf).unwrap_or_default();
+    let stem = args
+        .config
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "sim".into());
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("sims/out").join(&stem));
+    let base = args
+        .config
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = args.threads {
@@ -411,12 +470,19 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
         b.build().context("cannot start the thread pool")?
     };
     let pk = load_packing(&cfg, &base)?;
-    g.info(format!("{}: {} spheres from {}", stem, pk.0.radius.len(), pk.1));
+    g.info(format!(
+        "{}: {} spheres from {}",
+        stem,
+        pk.0.radius.len(),
+        pk.1
+    ));
     let bar = if g.progress() {
         let b = indicatif::ProgressBar::new(cfg.experiment.max_steps);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{elapsed_precise} step {pos} {msg} [{per_sec}] eta ≤ {eta}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} step {pos} {msg} [{per_sec}] eta ≤ {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Some(b)
     } else {
@@ -457,14 +523,22 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
     }
     let every = cfg.output.record_every;
     let peak_step = summary.result.step_at_peak;
-    let rows = samples.iter().filter(|s| s.step % every == 0 || s.step == peak_step || s.step == summary.steps);
+    let rows = samples
+        .iter()
+        .filter(|s| s.step % every == 0 || s.step == peak_step || s.step == summary.steps);
     write_atomic(&out.join("stress_strain.csv"), &csv_bytes(rows)?)?;
     write_atomic(&out.join("cracks.csv"), &csv_bytes(cracks.iter())?)?;
     if cfg.output.vtk_final || vtk_every > 0 {
-        write_string_atomic(&out.join("vtk/particles_final.vtu"), &vtk::particles_vtu(&sim.particles))?;
+        write_string_atomic(
+            &out.join("vtk/particles_final.vtu"),
+            &vtk::particles_vtu(&sim.particles),
+        )?;
         write_string_atomic(&out.join("vtk/cracks.vtu"), &vtk::cracks_vtu(&cracks))?;
     }
-    write_string_atomic(&out.join("summary.json"), &(serde_json::to_string_pretty(&summary)? + "\n"))?;
+    write_string_atomic(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
     let r = &summary.result;
     g.info(format!(
         "{stem}: {} particles, {} bonds, {} steps in {:.1} s ({:.1} ns per bond-step wall, {:.1} CPU, {} threads)\n  E = {:.2} GPa, peak {:.2} MPa at ε = {:.3e}, cracks at peak {} tensile / {} shear → {}",

@@ -17,9 +17,9 @@
 //! (Yade's `avoidGranularRatcheting`). The torques act at the contact point, arm Ri − ½·pen, so
 //! for distant bonds (pen₀ < 0) the shear law is not exactly conservative, as in Yade.
 
+use super::cracks::CrackKind;
 use super::math::{V3, add, cross, dot, norm, norm2, scale, sub};
 use super::params::{LawConsts, Material};
-use super::cracks::CrackKind;
 
 /// A cohesive bond between particles `i < j` (40 B + its stiffness).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +107,14 @@ pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
     let dist = norm(d);
     let inv_dist = 1.0 / dist;
     let (ri, rj) = (k.radius[i], k.radius[j]);
-    PairGeom { n: scale(d, inv_dist), dist, inv_dist, pen: ri + rj - dist, ri, rj }
+    PairGeom {
+        n: scale(d, inv_dist),
+        dist,
+        inv_dist,
+        pen: ri + rj - dist,
+        ri,
+        rj,
+    }
 }
 
 /// Carry the shear force `s` [N] of pair (i, j) over one step and add −ks·Δu_s.
@@ -148,7 +155,11 @@ pub fn update_shear(k: &Kinematics, i: usize, j: usize, g: &PairGeom, s: V3, ks:
 pub fn pair_force(g: &PairGeom, fn_n: f64, s: V3) -> PairForce {
     let f_i = scale(add(scale(g.n, fn_n), s), -1.0);
     let nf = cross(g.n, f_i);
-    PairForce { f_i, t_i: scale(nf, g.ri - 0.5 * g.pen), t_j: scale(nf, g.rj - 0.5 * g.pen) }
+    PairForce {
+        f_i,
+        t_i: scale(nf, g.ri - 0.5 * g.pen),
+        t_j: scale(nf, g.rj - 0.5 * g.pen),
+    }
 }
 
 /// The cohesive law for one bond: updates its shear force, returns the pair force and, when the
@@ -165,7 +176,12 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
     let area = Material::area(g.ri, g.rj);
     if fn_n < -law.tensile_pa * area {
         let energy_j = 0.5 * (fn_n * fn_n / b.kn + norm2(b.shear) / ks);
-        let brk = Break { kind: CrackKind::Tensile, point: g.point(k.pos[i]), normal: g.n, energy_j };
+        let brk = Break {
+            kind: CrackKind::Tensile,
+            point: g.point(k.pos[i]),
+            normal: g.n,
+            energy_j,
+        };
         return (PairForce::default(), Some(brk));
     }
     let mut s = update_shear(k, i, j, &g, b.shear, ks);
@@ -176,9 +192,18 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
     if fs_max < 0.0 || fs2 > fs_max * fs_max {
         let fs = fs2.sqrt();
         let energy_j = 0.5 * (fn_n * fn_n / b.kn + fs * fs / ks);
-        brk = Some(Break { kind: CrackKind::Shear, point: g.point(k.pos[i]), normal: g.n, energy_j });
+        brk = Some(Break {
+            kind: CrackKind::Shear,
+            point: g.point(k.pos[i]),
+            normal: g.n,
+            energy_j,
+        });
         let cap = (fn_n * law.tan_contact).max(0.0);
-        s = if fs > 0.0 { scale(s, cap / fs) } else { [0.0; 3] };
+        s = if fs > 0.0 {
+            scale(s, cap / fs)
+        } else {
+            [0.0; 3]
+        };
     }
     b.shear = s;
     (pair_force(&g, fn_n, s), brk)
@@ -198,11 +223,23 @@ mod tests {
     const R: f64 = 1e-3;
 
     fn kin<'a>(pos: &'a [V3], vel: &'a [V3], w: &'a [V3], r: &'a [f64], dt: f64) -> Kinematics<'a> {
-        Kinematics { pos, vel, ang_vel: w, radius: r, dt }
+        Kinematics {
+            pos,
+            vel,
+            ang_vel: w,
+            radius: r,
+            dt,
+        }
     }
 
     fn bond_at_touch(m: &Material) -> Bond {
-        Bond { i: 0, j: 1, pen0: 0.0, kn: m.kn(R, R), shear: [0.0; 3] }
+        Bond {
+            i: 0,
+            j: 1,
+            pen0: 0.0,
+            kn: m.kn(R, R),
+            shear: [0.0; 3],
+        }
     }
 
     #[test]
@@ -268,12 +305,17 @@ mod tests {
             let fs = norm(b.shear);
             if breaks {
                 assert_eq!(brk.unwrap().kind, CrackKind::Shear);
-                assert!((fs - fn_n * law.tan_contact).abs() < 1e-9 * fs, "residual {fs}");
+                assert!(
+                    (fs - fn_n * law.tan_contact).abs() < 1e-9 * fs,
+                    "residual {fs}"
+                );
             } else {
                 assert!((fs - factor * cap).abs() < 1e-6 * cap, "{fs} vs {cap}");
                 // force on j is +shear, on i −shear; torques from the shear force
                 assert!((f.f_i[1] + b.shear[1]).abs() < 1e-9 * fs);
-                assert!(f.t_i[2].abs() > 0.0 && (f.t_i[2] - f.t_j[2]).abs() < 1e-9 * f.t_i[2].abs());
+                assert!(
+                    f.t_i[2].abs() > 0.0 && (f.t_i[2] - f.t_j[2]).abs() < 1e-9 * f.t_i[2].abs()
+                );
             }
         }
     }
@@ -292,7 +334,13 @@ mod tests {
         // rigid rotation about particle 0's centre at rate w: v_j = w × r
         let vel = [[0.0; 3], [-w * pos[1][1], w * pos[1][0], 0.0]];
         let spin = [[0.0, 0.0, w], [0.0, 0.0, w]];
-        let mut b = Bond { i: 0, j: 1, pen0: 0.0, kn: m.kn(R, R), shear: [0.0, 1.0, 0.0] };
+        let mut b = Bond {
+            i: 0,
+            j: 1,
+            pen0: 0.0,
+            kn: m.kn(R, R),
+            shear: [0.0, 1.0, 0.0],
+        };
         // correct the previous positions: x_prev = x − v·dt is the leapfrog one
         let _ = bond_force(&mut b, &kin(&pos, &vel, &spin, &[R, R], dt), &law);
         let n = [th.cos(), th.sin(), 0.0];

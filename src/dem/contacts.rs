@@ -32,7 +32,14 @@ pub struct Contact {
 impl Contact {
     /// An inactive candidate.
     pub fn candidate(i: u32, j: u32) -> Self {
-        Contact { i, j, pen0: 0.0, kn: 0.0, shear: [0.0; 3], active: false }
+        Contact {
+            i,
+            j,
+            pen0: 0.0,
+            kn: 0.0,
+            shear: [0.0; 3],
+            active: false,
+        }
     }
 }
 
@@ -94,14 +101,26 @@ mod tests {
         let mut c = Contact::candidate(0, 1);
         // detection at touching distance: zero force, pen0 = 0
         let pos0 = [[0.0; 3], [2.0 * r, 0.0, 0.0]];
-        let k = Kinematics { pos: &pos0, vel: &z, ang_vel: &z, radius: &rad, dt };
+        let k = Kinematics {
+            pos: &pos0,
+            vel: &z,
+            ang_vel: &z,
+            radius: &rad,
+            dt,
+        };
         assert_eq!(contact_force(&mut c, &k, &law), PairForce::default());
         assert!(c.active);
         // compress by δ and slide fast along y
         let delta = 1e-7;
         let pos = [[0.0; 3], [2.0 * r - delta, 0.0, 0.0]];
         let vel = [[0.0; 3], [0.0, 100.0, 0.0]];
-        let k = Kinematics { pos: &pos, vel: &vel, ang_vel: &z, radius: &rad, dt };
+        let k = Kinematics {
+            pos: &pos,
+            vel: &vel,
+            ang_vel: &z,
+            radius: &rad,
+            dt,
+        };
         let f = contact_force(&mut c, &k, &law);
         let fn_n = m.kn(r, r) * delta;
         assert!((f.f_i[0] + fn_n).abs() < 1e-9 * fn_n);
@@ -109,7 +128,13 @@ mod tests {
         assert!(c.shear[1] < 0.0, "friction opposes the slide of j");
         // separate: the contact goes inactive and exerts nothing
         let pos = [[0.0; 3], [2.0 * r + 1e-9, 0.0, 0.0]];
-        let k = Kinematics { pos: &pos, vel: &z, ang_vel: &z, radius: &rad, dt };
+        let k = Kinematics {
+            pos: &pos,
+            vel: &z,
+            ang_vel: &z,
+            radius: &rad,
+            dt,
+        };
         assert_eq!(contact_force(&mut c, &k, &law), PairForce::default());
         assert!(!c.active);
     }

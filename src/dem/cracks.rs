@@ -58,6 +58,9 @@ pub struct CrackEvent {
 
 /// Count tensile and shear events: (tensile, shear).
 pub fn count(events: &[CrackEvent]) -> (usize, usize) {
-    let t = events.iter().filter(|e| e.kind == CrackKind::Tensile).count();
+    let t = events
+        .iter()
+        .filter(|e| e.kind == CrackKind::Tensile)
+        .count();
     (t, events.len() - t)
 }

@@ -55,7 +55,9 @@ pub enum DemError {
         particle: u32,
     },
     /// The state became non-finite (NaN or infinity): the run is unstable.
-    #[error("non-finite {quantity} at step {step}, particle {particle}: the run is unstable (time step too large?)")]
+    #[error(
+        "non-finite {quantity} at step {step}, particle {particle}: the run is unstable (time step too large?)"
+    )]
     NonFinite {
         /// Step at which it was detected.
         step: u64,
@@ -81,8 +83,16 @@ pub enum DemError {
 
 impl DemError {
     /// Shorthand for [`DemError::InvalidParam`].
-    pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, requirement: impl Into<String>) -> Self {
-        DemError::InvalidParam { field: field.into(), value: value.to_string(), requirement: requirement.into() }
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        requirement: impl Into<String>,
+    ) -> Self {
+        DemError::InvalidParam {
+            field: field.into(),
+            value: value.to_string(),
+            requirement: requirement.into(),
+        }
     }
 }
 

@@ -38,7 +38,9 @@ impl CellGrid {
         let mut cell = cell_m;
         let max_cells = (2 * pos.len()).max(27) as f64;
         let dims = loop {
-            let d: Vec<usize> = (0..3).map(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 1).collect();
+            let d: Vec<usize> = (0..3)
+                .map(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 1)
+                .collect();
             if (d[0] as f64) * (d[1] as f64) * (d[2] as f64) <= max_cells {
                 break [d[0], d[1], d[2]];
             }
@@ -47,8 +49,9 @@ impl CellGrid {
         let n_cells = dims[0] * dims[1] * dims[2];
         let inv_cell = 1.0 / cell;
         let key = |p: &V3| -> usize {
-            let c: Vec<usize> =
-                (0..3).map(|a| (((p[a] - lo[a]) * inv_cell) as usize).min(dims[a] - 1)).collect();
+            let c: Vec<usize> = (0..3)
+                .map(|a| (((p[a] - lo[a]) * inv_cell) as usize).min(dims[a] - 1))
+                .collect();
             (c[2] * dims[1] + c[1]) * dims[0] + c[0]
         };
         let keys: Vec<u32> = pos.iter().map(|p| key(p) as u32).collect();
@@ -65,7 +68,13 @@ impl CellGrid {
             items[fill[k as usize] as usize] = i as u32;
             fill[k as usize] += 1;
         }
-        CellGrid { origin: lo, inv_cell, dims, cell_start, items }
+        CellGrid {
+            origin: lo,
+            inv_cell,
+            dims,
+            cell_start,
+            items,
+        }
     }
 
     /// Cell coordinates of a point (clamped into the grid).
@@ -86,7 +95,10 @@ impl CellGrid {
         for z in lo(2)..=hi(2) {
             for y in lo(1)..=hi(1) {
                 let row = (z * self.dims[1] + y) * self.dims[0];
-                let (s, e) = (self.cell_start[row + lo(0)], self.cell_start[row + hi(0) + 1]);
+                let (s, e) = (
+                    self.cell_start[row + lo(0)],
+                    self.cell_start[row + hi(0) + 1],
+                );
                 for &j in &self.items[s as usize..e as usize] {
                     f(j);
                 }

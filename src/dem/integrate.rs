@@ -98,7 +98,17 @@ pub fn gather_and_integrate(
     let dt = params.dt_s;
     let lambda = params.damping;
     let grav = params.gravity_m_s2;
-    let Particles { pos, vel, ang_vel, force, torque, inv_mass, inv_inertia, group, .. } = p;
+    let Particles {
+        pos,
+        vel,
+        ang_vel,
+        force,
+        torque,
+        inv_mass,
+        inv_inertia,
+        group,
+        ..
+    } = p;
     let (inv_mass, inv_inertia, group) = (&*inv_mass, &*inv_inertia, &*group);
     (
         pos.par_chunks_mut(CHUNK),

@@ -36,7 +36,10 @@ impl Packing {
 
     /// Σ (4/3)·π·R³ [m³].
     pub fn solid_volume(&self) -> f64 {
-        self.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum()
+        self.radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum()
     }
 }
 
@@ -44,7 +47,11 @@ impl Packing {
 /// `name` is used in messages (`name row 17: radius_m = -0.002 must be > 0`); rows are 1-based
 /// line numbers in the file.
 pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
-    let row_err = |row: usize, message: String| DemError::PackingRow { file: name.to_string(), row, message };
+    let row_err = |row: usize, message: String| DemError::PackingRow {
+        file: name.to_string(),
+        row,
+        message,
+    };
     let mut pk = Packing::default();
     let mut cols = ["x_m", "y_m", "z_m", "radius_m"];
     let mut order = [0usize, 1, 2, 3];
@@ -58,7 +65,13 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
         if pk.pos.is_empty() && fields.first().is_some_and(|f| f.parse::<f64>().is_err()) {
             // header
             if fields.len() != 4 {
-                return Err(row_err(row, format!("header has {} columns, expected 4 (x_m,y_m,z_m,radius_m)", fields.len())));
+                return Err(row_err(
+                    row,
+                    format!(
+                        "header has {} columns, expected 4 (x_m,y_m,z_m,radius_m)",
+                        fields.len()
+                    ),
+                ));
             }
             for (c, f) in fields.iter().enumerate() {
                 let k = match f.to_ascii_lowercase().as_str() {
@@ -66,7 +79,12 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
                     "y" | "y_m" => 1,
                     "z" | "z_m" => 2,
                     "r" | "radius" | "radius_m" => 3,
-                    other => return Err(row_err(row, format!("unknown column `{other}` (expected x_m, y_m, z_m, radius_m)"))),
+                    other => {
+                        return Err(row_err(
+                            row,
+                            format!("unknown column `{other}` (expected x_m, y_m, z_m, radius_m)"),
+                        ));
+                    }
                 };
                 order[k] = c;
                 cols[k] = ["x_m", "y_m", "z_m", "radius_m"][k];
@@ -74,12 +92,17 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
             continue;
         }
         if fields.len() != 4 {
-            return Err(row_err(row, format!("{} fields, expected 4 (x_m,y_m,z_m,radius_m)", fields.len())));
+            return Err(row_err(
+                row,
+                format!("{} fields, expected 4 (x_m,y_m,z_m,radius_m)", fields.len()),
+            ));
         }
         let mut v = [0.0; 4];
         for k in 0..4 {
             let s = fields[order[k]];
-            v[k] = s.parse::<f64>().map_err(|_| row_err(row, format!("{} = `{s}` is not a number", cols[k])))?;
+            v[k] = s
+                .parse::<f64>()
+                .map_err(|_| row_err(row, format!("{} = `{s}` is not a number", cols[k])))?;
             if !v[k].is_finite() {
                 return Err(row_err(row, format!("{} = {s} must be finite", cols[k])));
             }
@@ -91,7 +114,9 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
         pk.radius.push(v[3]);
     }
     if pk.pos.is_empty() {
-        return Err(DemError::EmptyPacking { origin: name.to_string() });
+        return Err(DemError::EmptyPacking {
+            origin: name.to_string(),
+        });
     }
     Ok(pk)
 }
@@ -99,7 +124,10 @@ pub fn parse_csv(text: &str, name: &str) -> Result<Packing, DemError> {
 /// Read a packing CSV file; see [`parse_csv`].
 pub fn load_csv(path: &Path) -> Result<Packing, DemError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DemError::PackingIo { file: name.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| DemError::PackingIo {
+        file: name.clone(),
+        source,
+    })?;
     parse_csv(&text, &name)
 }
 
@@ -152,7 +180,11 @@ impl GenerateSpec {
         }
         positive("packing.generate.mean_radius_m", self.mean_radius_m)?;
         if !(self.radius_spread.is_finite() && (0.0..1.0).contains(&self.radius_spread)) {
-            return Err(DemError::invalid("packing.generate.radius_spread", self.radius_spread, "must be in [0, 1)"));
+            return Err(DemError::invalid(
+                "packing.generate.radius_spread",
+                self.radius_spread,
+                "must be in [0, 1)",
+            ));
         }
         if !(self.porosity.is_finite() && (0.3..0.9).contains(&self.porosity)) {
             return Err(DemError::invalid(
@@ -163,7 +195,11 @@ impl GenerateSpec {
         }
         let min_edge = self.box_m.iter().copied().fold(f64::INFINITY, f64::min);
         if min_edge < 4.0 * self.mean_radius_m * (1.0 + self.radius_spread) {
-            return Err(DemError::invalid("packing.generate.box_m", format!("{:?}", self.box_m), "must be at least 2 sphere diameters on every side"));
+            return Err(DemError::invalid(
+                "packing.generate.box_m",
+                format!("{:?}", self.box_m),
+                "must be at least 2 sphere diameters on every side",
+            ));
         }
         Ok(())
     }
@@ -178,15 +214,24 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Packing, GenerateReport), DemErr
     let mut rng = crate::rng::stream(spec.seed, 0xD3A1);
     let v_box = spec.box_m[0] * spec.box_m[1] * spec.box_m[2];
     let target = (1.0 - spec.porosity) * v_box;
-    let (lo_r, hi_r) = (spec.mean_radius_m * (1.0 - spec.radius_spread), spec.mean_radius_m * (1.0 + spec.radius_spread));
+    let (lo_r, hi_r) = (
+        spec.mean_radius_m * (1.0 - spec.radius_spread),
+        spec.mean_radius_m * (1.0 + spec.radius_spread),
+    );
     let mut radius = Vec::new();
     let mut vol = 0.0;
     while vol < target {
-        let r: f64 = if hi_r > lo_r { rng.random_range(lo_r..hi_r) } else { lo_r };
+        let r: f64 = if hi_r > lo_r {
+            rng.random_range(lo_r..hi_r)
+        } else {
+            lo_r
+        };
         vol += 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
         radius.push(r);
         if radius.len() > 50_000_000 {
-            return Err(DemError::Generation("more than 5·10⁷ spheres: box too large for the radius".into()));
+            return Err(DemError::Generation(
+                "more than 5·10⁷ spheres: box too large for the radius".into(),
+            ));
         }
     }
     let n = radius.len();
@@ -241,7 +286,11 @@ fn relax(pos: &mut [V3], radius: &[f64], box_m: [f64; 3]) -> f64 {
                 if dist2 < reach * reach {
                     let dist = dist2.sqrt().max(1e-12 * reach);
                     let ov = reach - dist;
-                    let dir = if dist2 > 0.0 { scale(dx, 1.0 / dist) } else { [1.0, 0.0, 0.0] };
+                    let dir = if dist2 > 0.0 {
+                        scale(dx, 1.0 / dist)
+                    } else {
+                        [1.0, 0.0, 0.0]
+                    };
                     d = super::math::add(d, scale(dir, 0.5 * ov));
                 }
             });
@@ -275,7 +324,11 @@ fn overlap_stats(pos: &[V3], radius: &[f64]) -> (f64, f64, f64) {
             n_ov += 1;
         }
     }
-    (max_ov, if n_ov > 0 { sum / n_ov as f64 } else { 0.0 }, 2.0 * pairs.len() as f64 / pos.len() as f64)
+    (
+        max_ov,
+        if n_ov > 0 { sum / n_ov as f64 } else { 0.0 },
+        2.0 * pairs.len() as f64 / pos.len() as f64,
+    )
 }
 
 #[cfg(test)]
@@ -293,19 +346,38 @@ mod tests {
 
     #[test]
     fn csv_errors_name_file_row_and_value() {
-        let e = parse_csv("x_m,y_m,z_m,radius_m\n0,0,0,0.1\n1,1,1,-0.002\n", "packing.csv").unwrap_err();
-        assert_eq!(e.to_string(), "packing.csv row 3: radius_m = -0.002 must be > 0");
+        let e = parse_csv(
+            "x_m,y_m,z_m,radius_m\n0,0,0,0.1\n1,1,1,-0.002\n",
+            "packing.csv",
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "packing.csv row 3: radius_m = -0.002 must be > 0"
+        );
         let e = parse_csv("0,0,0,0.1\n1,abc,1,0.1\n", "p.csv").unwrap_err();
         assert_eq!(e.to_string(), "p.csv row 2: y_m = `abc` is not a number");
         let e = parse_csv("x,y,z,r\n", "empty.csv").unwrap_err();
-        assert_eq!(e.to_string(), "packing empty.csv is empty: it holds no sphere");
+        assert_eq!(
+            e.to_string(),
+            "packing empty.csv is empty: it holds no sphere"
+        );
         let e = parse_csv("0,0,0\n", "short.csv").unwrap_err();
-        assert_eq!(e.to_string(), "short.csv row 1: 3 fields, expected 4 (x_m,y_m,z_m,radius_m)");
+        assert_eq!(
+            e.to_string(),
+            "short.csv row 1: 3 fields, expected 4 (x_m,y_m,z_m,radius_m)"
+        );
     }
 
     #[test]
     fn generator_is_dense_seeded_and_inside_the_box() {
-        let spec = GenerateSpec { box_m: [0.02, 0.02, 0.04], mean_radius_m: 0.002, radius_spread: 0.3, porosity: 0.45, seed: 3 };
+        let spec = GenerateSpec {
+            box_m: [0.02, 0.02, 0.04],
+            mean_radius_m: 0.002,
+            radius_spread: 0.3,
+            porosity: 0.45,
+            seed: 3,
+        };
         let (a, rep) = generate(&spec).unwrap();
         let (b, _) = generate(&spec).unwrap();
         assert_eq!(a, b);

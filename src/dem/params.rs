@@ -60,7 +60,11 @@ impl Material {
             }
         }
         if !(self.interaction_range.is_finite() && self.interaction_range >= 1.0) {
-            return Err(DemError::invalid("material.interaction_range", self.interaction_range, "must be >= 1"));
+            return Err(DemError::invalid(
+                "material.interaction_range",
+                self.interaction_range,
+                "must be >= 1",
+            ));
         }
         Ok(())
     }
@@ -161,11 +165,19 @@ impl SimParams {
     pub fn validate(&self) -> Result<(), DemError> {
         positive("dt_s", self.dt_s)?;
         if !(self.damping.is_finite() && (0.0..1.0).contains(&self.damping)) {
-            return Err(DemError::invalid("damping", self.damping, "must be in [0, 1)"));
+            return Err(DemError::invalid(
+                "damping",
+                self.damping,
+                "must be in [0, 1)",
+            ));
         }
         for (k, g) in self.gravity_m_s2.iter().enumerate() {
             if !g.is_finite() {
-                return Err(DemError::invalid(format!("gravity_m_s2[{k}]"), g, "must be finite"));
+                return Err(DemError::invalid(
+                    format!("gravity_m_s2[{k}]"),
+                    g,
+                    "must be finite",
+                ));
             }
         }
         non_negative("skin_m", self.skin_m)?;
@@ -189,10 +201,19 @@ mod tests {
 
     #[test]
     fn bad_values_are_named() {
-        let m = Material { young_modulus_pa: -1.0, ..Material::default() };
+        let m = Material {
+            young_modulus_pa: -1.0,
+            ..Material::default()
+        };
         let e = m.validate().unwrap_err().to_string();
         assert_eq!(e, "material.young_modulus_pa = -1 must be finite and > 0");
-        let p = SimParams { damping: 1.5, ..SimParams::default() };
-        assert_eq!(p.validate().unwrap_err().to_string(), "damping = 1.5 must be in [0, 1)");
+        let p = SimParams {
+            damping: 1.5,
+            ..SimParams::default()
+        };
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "damping = 1.5 must be in [0, 1)"
+        );
     }
 }

@@ -32,32 +32,52 @@ impl Particles {
     pub fn new(pos: Vec<V3>, radius: Vec<f64>, density_kg_m3: f64) -> Result<Self, DemError> {
         let n = pos.len();
         if radius.len() != n {
-            return Err(DemError::LengthMismatch { field: "radius", got: radius.len(), expected: n });
+            return Err(DemError::LengthMismatch {
+                field: "radius",
+                got: radius.len(),
+                expected: n,
+            });
         }
         if n == 0 {
-            return Err(DemError::EmptyPacking { origin: "particles".into() });
+            return Err(DemError::EmptyPacking {
+                origin: "particles".into(),
+            });
         }
         if n > u32::MAX as usize / 2 {
             return Err(DemError::invalid("particles", n, "must be fewer than 2^31"));
         }
         for (k, (p, &r)) in pos.iter().zip(&radius).enumerate() {
             if !(r.is_finite() && r > 0.0) {
-                return Err(DemError::invalid(format!("radius of particle {k}"), r, "must be finite and > 0"));
+                return Err(DemError::invalid(
+                    format!("radius of particle {k}"),
+                    r,
+                    "must be finite and > 0",
+                ));
             }
             if !p.iter().all(|c| c.is_finite()) {
-                return Err(DemError::invalid(format!("position of particle {k}"), format!("{p:?}"), "must be finite"));
+                return Err(DemError::invalid(
+                    format!("position of particle {k}"),
+                    format!("{p:?}"),
+                    "must be finite",
+                ));
             }
         }
         super::error::positive("density_kg_m3", density_kg_m3)?;
-        let mass: Vec<f64> =
-            radius.iter().map(|r| density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r).collect();
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .collect();
         Ok(Particles {
             vel: vec![[0.0; 3]; n],
             ang_vel: vec![[0.0; 3]; n],
             force: vec![[0.0; 3]; n],
             torque: vec![[0.0; 3]; n],
             inv_mass: mass.iter().map(|m| 1.0 / m).collect(),
-            inv_inertia: mass.iter().zip(&radius).map(|(m, r)| 1.0 / (0.4 * m * r * r)).collect(),
+            inv_inertia: mass
+                .iter()
+                .zip(&radius)
+                .map(|(m, r)| 1.0 / (0.4 * m * r * r))
+                .collect(),
             group: vec![0; n],
             pos,
             radius,
@@ -132,15 +152,24 @@ pub struct GroupMotion {
 
 impl GroupMotion {
     /// Every degree of freedom free.
-    pub const FREE: GroupMotion = GroupMotion { velocity: [None; 3], angular_velocity: [None; 3] };
+    pub const FREE: GroupMotion = GroupMotion {
+        velocity: [None; 3],
+        angular_velocity: [None; 3],
+    };
 
     /// All six degrees of freedom prescribed: velocity `v` [m/s], no rotation.
     pub fn driven(v: V3) -> Self {
-        GroupMotion { velocity: [Some(v[0]), Some(v[1]), Some(v[2])], angular_velocity: [Some(0.0); 3] }
+        GroupMotion {
+            velocity: [Some(v[0]), Some(v[1]), Some(v[2])],
+            angular_velocity: [Some(0.0); 3],
+        }
     }
 
     /// Only the z velocity prescribed to `vz` [m/s]; x, y and rotations free (the uniaxial ends).
     pub fn z_only(vz: f64) -> Self {
-        GroupMotion { velocity: [None, None, Some(vz)], angular_velocity: [None; 3] }
+        GroupMotion {
+            velocity: [None, None, Some(vz)],
+            angular_velocity: [None; 3],
+        }
     }
 }

@@ -14,7 +14,13 @@ pub fn create_bonds(p: &Particles, m: &Material) -> Vec<Bond> {
         .map(|(i, j)| {
             let (ri, rj) = (p.radius[i as usize], p.radius[j as usize]);
             let d = norm(sub(p.pos[j as usize], p.pos[i as usize]));
-            Bond { i, j, pen0: ri + rj - d, kn: m.kn(ri, rj), shear: [0.0; 3] }
+            Bond {
+                i,
+                j,
+                pen0: ri + rj - d,
+                kn: m.kn(ri, rj),
+                shear: [0.0; 3],
+            }
         })
         .collect()
 }

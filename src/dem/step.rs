@@ -94,7 +94,12 @@ impl Sim {
         if groups.is_empty() {
             groups.push(GroupMotion::FREE);
         }
-        if let Some((k, &g)) = particles.group.iter().enumerate().find(|(_, g)| **g as usize >= groups.len()) {
+        if let Some((k, &g)) = particles
+            .group
+            .iter()
+            .enumerate()
+            .find(|(_, g)| **g as usize >= groups.len())
+        {
             return Err(DemError::invalid(
                 format!("group of particle {k}"),
                 g,
@@ -104,10 +109,18 @@ impl Sim {
         let bonds = setup::create_bonds(&particles, &material);
         let (dt_crit, particle) = setup::critical_time_step(&particles, &bonds, &material);
         if params.dt_s > params.max_dt_fraction * dt_crit {
-            return Err(DemError::UnsafeTimeStep { dt_s: params.dt_s, critical_s: dt_crit, particle });
+            return Err(DemError::UnsafeTimeStep {
+                dt_s: params.dt_s,
+                critical_s: dt_crit,
+                particle,
+            });
         }
         let (_, r_mean, _) = particles.radius_stats();
-        let skin_m = if params.skin_m > 0.0 { params.skin_m } else { 0.3 * r_mean };
+        let skin_m = if params.skin_m > 0.0 {
+            params.skin_m
+        } else {
+            0.3 * r_mean
+        };
         let n = particles.len();
         let mut sim = Sim {
             law: material.law(),
@@ -187,13 +200,18 @@ impl Sim {
     }
 
     fn after_bond_removal(&mut self) {
-        self.bond_adj = Adjacency::build(self.particles.len(), self.bonds.iter().map(|b| (b.i, b.j)));
+        self.bond_adj =
+            Adjacency::build(self.particles.len(), self.bonds.iter().map(|b| (b.i, b.j)));
         self.bond_out.resize(self.bonds.len(), PairForce::default());
     }
 
     fn after_contact_change(&mut self) {
-        self.contact_adj = Adjacency::build(self.particles.len(), self.contacts.iter().map(|c| (c.i, c.j)));
-        self.contact_out.resize(self.contacts.len(), PairForce::default());
+        self.contact_adj = Adjacency::build(
+            self.particles.len(),
+            self.contacts.iter().map(|c| (c.i, c.j)),
+        );
+        self.contact_out
+            .resize(self.contacts.len(), PairForce::default());
     }
 
     /// Rebuild the contact candidates: pairs within Ri + Rj + skin that are not bonded, plus the
@@ -204,7 +222,9 @@ impl Sim {
         let mut bi = self.bonds.iter().map(|b| (b.i, b.j)).peekable();
         let mut old = self.contacts.iter().peekable();
         let mut out = Vec::with_capacity(pairs.len());
-        let push_old_before = |key: (u32, u32), old: &mut std::iter::Peekable<std::slice::Iter<Contact>>, out: &mut Vec<Contact>| {
+        let push_old_before = |key: (u32, u32),
+                               old: &mut std::iter::Peekable<std::slice::Iter<Contact>>,
+                               out: &mut Vec<Contact>| {
             while let Some(c) = old.peek() {
                 if (c.i, c.j) < key {
                     if c.active {
@@ -278,13 +298,14 @@ impl Sim {
                 .collect();
             self.timers.bonds += t1.elapsed();
             let t2 = Instant::now();
-            self.contacts.par_chunks_mut(PAIR_CHUNK).zip(self.contact_out.par_chunks_mut(PAIR_CHUNK)).for_each(
-                |(cs, outs)| {
+            self.contacts
+                .par_chunks_mut(PAIR_CHUNK)
+                .zip(self.contact_out.par_chunks_mut(PAIR_CHUNK))
+                .for_each(|(cs, outs)| {
                     for (c, o) in cs.iter_mut().zip(outs.iter_mut()) {
                         *o = contact_force(c, &k, &law);
                     }
-                },
-            );
+                });
             self.timers.contacts += t2.elapsed();
             broken
         };
@@ -295,7 +316,13 @@ impl Sim {
             contact_out: &self.contact_out,
             contact_adj: &self.contact_adj,
         };
-        let max_d2 = gather_and_integrate(&mut self.particles, &self.groups, &out, &self.pos_ref, &self.params);
+        let max_d2 = gather_and_integrate(
+            &mut self.particles,
+            &self.groups,
+            &out,
+            &self.pos_ref,
+            &self.params,
+        );
         let half_skin = 0.5 * self.skin_m;
         if max_d2 > half_skin * half_skin {
             self.rebuild = true;
@@ -330,7 +357,10 @@ impl Sim {
         for (idx, brk) in broken {
             let b = self.bonds[*idx as usize];
             remove[*idx as usize] = true;
-            let (ri, rj) = (self.particles.radius[b.i as usize], self.particles.radius[b.j as usize]);
+            let (ri, rj) = (
+                self.particles.radius[b.i as usize],
+                self.particles.radius[b.j as usize],
+            );
             cracks.push(CrackEvent {
                 step: self.step,
                 time_s: self.time_s,
@@ -353,7 +383,14 @@ impl Sim {
                 }
                 CrackKind::Shear => {
                     self.cracks_shear += 1;
-                    new_contacts.push(Contact { i: b.i, j: b.j, pen0: b.pen0, kn: b.kn, shear: b.shear, active: true });
+                    new_contacts.push(Contact {
+                        i: b.i,
+                        j: b.j,
+                        pen0: b.pen0,
+                        kn: b.kn,
+                        shear: b.shear,
+                        active: true,
+                    });
                 }
             }
         }
@@ -363,7 +400,10 @@ impl Sim {
         // merge the new contacts (sorted, since the bonds are) into the sorted list
         let old = std::mem::take(&mut self.contacts);
         let mut merged = Vec::with_capacity(old.len() + new_contacts.len());
-        let (mut a, mut b) = (old.into_iter().peekable(), new_contacts.into_iter().peekable());
+        let (mut a, mut b) = (
+            old.into_iter().peekable(),
+            new_contacts.into_iter().peekable(),
+        );
         loop {
             let take_a = match (a.peek(), b.peek()) {
                 (Some(x), Some(y)) => (x.i, x.j) < (y.i, y.j),
@@ -371,7 +411,11 @@ impl Sim {
                 (None, Some(_)) => false,
                 (None, None) => break,
             };
-            merged.push(if take_a { a.next().unwrap() } else { b.next().unwrap() });
+            merged.push(if take_a {
+                a.next().unwrap()
+            } else {
+                b.next().unwrap()
+            });
         }
         self.contacts = merged;
         self.after_contact_change();
@@ -391,7 +435,11 @@ impl Sim {
             } else {
                 continue;
             };
-            return Err(DemError::NonFinite { step: self.step, particle: k as u32, quantity });
+            return Err(DemError::NonFinite {
+                step: self.step,
+                particle: k as u32,
+                quantity,
+            });
         }
         Ok(())
     }
@@ -399,8 +447,15 @@ impl Sim {
     /// Elastic energy in bonds and active contacts [J].
     pub fn elastic_energy(&self) -> f64 {
         let k = self.kinematics();
-        self.bonds.iter().map(|b| bond_energy(b, &k, &self.law)).sum::<f64>()
-            + self.contacts.iter().map(|c| contact_energy(c, &k, &self.law)).sum::<f64>()
+        self.bonds
+            .iter()
+            .map(|b| bond_energy(b, &k, &self.law))
+            .sum::<f64>()
+            + self
+                .contacts
+                .iter()
+                .map(|c| contact_energy(c, &k, &self.law))
+                .sum::<f64>()
     }
 
     /// Number of active frictional contacts [-].
@@ -428,8 +483,17 @@ mod tests {
 
     fn pair_sim(dt: f64, damping: f64) -> Sim {
         let r = 1e-3;
-        let p = Particles::new(vec![[0.0; 3], [2.0 * r, 0.0, 0.0]], vec![r, 1.5 * r], 2500.0).unwrap();
-        let params = SimParams { dt_s: dt, damping, ..SimParams::default() };
+        let p = Particles::new(
+            vec![[0.0; 3], [2.0 * r, 0.0, 0.0]],
+            vec![r, 1.5 * r],
+            2500.0,
+        )
+        .unwrap();
+        let params = SimParams {
+            dt_s: dt,
+            damping,
+            ..SimParams::default()
+        };
         Sim::new(Material::default(), params, p, vec![]).unwrap()
     }
 
@@ -456,8 +520,12 @@ mod tests {
         }
         assert!(cracks.is_empty());
         assert!(crossings.len() >= 8);
-        let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-        assert!((measured / period - 1.0).abs() < 2e-4, "period {measured} vs {period}");
+        let measured =
+            (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        assert!(
+            (measured / period - 1.0).abs() < 2e-4,
+            "period {measured} vs {period}"
+        );
     }
 
     #[test]
@@ -465,18 +533,45 @@ mod tests {
         let s = pair_sim(1e-9, 0.4);
         let crit = s.dt_critical_s;
         let r = 1e-3;
-        let p = Particles::new(vec![[0.0; 3], [2.0 * r, 0.0, 0.0]], vec![r, 1.5 * r], 2500.0).unwrap();
-        let params = SimParams { dt_s: 1.01 * crit, ..SimParams::default() };
-        let e = Sim::new(Material::default(), params, p, vec![]).err().unwrap();
+        let p = Particles::new(
+            vec![[0.0; 3], [2.0 * r, 0.0, 0.0]],
+            vec![r, 1.5 * r],
+            2500.0,
+        )
+        .unwrap();
+        let params = SimParams {
+            dt_s: 1.01 * crit,
+            ..SimParams::default()
+        };
+        let e = Sim::new(Material::default(), params, p, vec![])
+            .err()
+            .unwrap();
         assert!(matches!(e, DemError::UnsafeTimeStep { .. }));
         assert!(e.to_string().starts_with("time step dt = "), "{e}");
     }
 
     fn cluster(seed: u64) -> Sim {
-        let spec = GenerateSpec { box_m: [0.012, 0.012, 0.012], mean_radius_m: 0.0015, radius_spread: 0.3, porosity: 0.45, seed };
+        let spec = GenerateSpec {
+            box_m: [0.012, 0.012, 0.012],
+            mean_radius_m: 0.0015,
+            radius_spread: 0.3,
+            porosity: 0.45,
+            seed,
+        };
         let (pk, _) = generate(&spec).unwrap();
         let p = Particles::new(pk.pos, pk.radius, 2500.0).unwrap();
-        let mut s = Sim::new(Material::default(), SimParams { dt_s: 1.0, damping: 0.0, max_dt_fraction: 1e9, ..SimParams::default() }, p, vec![]).unwrap();
+        let mut s = Sim::new(
+            Material::default(),
+            SimParams {
+                dt_s: 1.0,
+                damping: 0.0,
+                max_dt_fraction: 1e9,
+                ..SimParams::default()
+            },
+            p,
+            vec![],
+        )
+        .unwrap();
         s.params.dt_s = 0.05 * s.dt_critical_s;
         let mut rng = crate::rng::stream(seed, 1);
         for k in 0..s.particles.len() {
@@ -502,7 +597,17 @@ mod tests {
         }
         let n = pos.len();
         let p = Particles::new(pos, vec![r; n], 2500.0).unwrap();
-        let mut s = Sim::new(Material::default(), SimParams { dt_s: 1e-12, damping: 0.0, ..SimParams::default() }, p, vec![]).unwrap();
+        let mut s = Sim::new(
+            Material::default(),
+            SimParams {
+                dt_s: 1e-12,
+                damping: 0.0,
+                ..SimParams::default()
+            },
+            p,
+            vec![],
+        )
+        .unwrap();
         s.params.dt_s = 0.05 * s.dt_critical_s;
         let mut rng = crate::rng::stream(seed, 1);
         for k in 0..s.particles.len() {
@@ -539,12 +644,19 @@ mod tests {
     fn momentum_is_conserved_without_boundaries() {
         let mut s = cluster(9);
         let p0 = s.particles.momentum();
-        let scale_p: f64 = (0..s.particles.len()).map(|k| s.particles.mass(k) * 1e-3).sum();
+        let scale_p: f64 = (0..s.particles.len())
+            .map(|k| s.particles.mass(k) * 1e-3)
+            .sum();
         let mut cracks = Vec::new();
         s.run(2000, &mut cracks).unwrap();
         let p1 = s.particles.momentum();
         for a in 0..3 {
-            assert!((p1[a] - p0[a]).abs() < 1e-12 * scale_p, "axis {a}: {} → {}", p0[a], p1[a]);
+            assert!(
+                (p1[a] - p0[a]).abs() < 1e-12 * scale_p,
+                "axis {a}: {} → {}",
+                p0[a],
+                p1[a]
+            );
         }
     }
 }

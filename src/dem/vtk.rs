@@ -12,7 +12,9 @@ fn header(out: &mut String, n: usize) {
 }
 
 fn points(out: &mut String, pts: impl Iterator<Item = [f64; 3]>) {
-    out.push_str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    out.push_str(
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+    );
     for p in pts {
         let _ = writeln!(out, "{} {} {}", p[0], p[1], p[2]);
     }
@@ -36,7 +38,10 @@ fn vertex_cells(out: &mut String, n: usize) {
 }
 
 fn scalar(out: &mut String, name: &str, ty: &str, vals: impl Iterator<Item = String>) {
-    let _ = writeln!(out, "<DataArray type=\"{ty}\" Name=\"{name}\" format=\"ascii\">");
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"{ty}\" Name=\"{name}\" format=\"ascii\">"
+    );
     for v in vals {
         out.push_str(&v);
         out.push('\n');
@@ -56,14 +61,30 @@ pub fn particles_vtu(p: &Particles) -> String {
     points(&mut out, p.pos.iter().copied());
     vertex_cells(&mut out, n);
     out.push_str("<PointData Scalars=\"radius_m\">\n");
-    scalar(&mut out, "radius_m", "Float64", p.radius.iter().map(|r| r.to_string()));
-    scalar(&mut out, "group", "Int32", p.group.iter().map(|g| g.to_string()));
-    let _ = writeln!(out, "<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" format=\"ascii\">");
+    scalar(
+        &mut out,
+        "radius_m",
+        "Float64",
+        p.radius.iter().map(|r| r.to_string()),
+    );
+    scalar(
+        &mut out,
+        "group",
+        "Int32",
+        p.group.iter().map(|g| g.to_string()),
+    );
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"Float64\" Name=\"velocity_m_s\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
     for v in &p.vel {
         let _ = writeln!(out, "{} {} {}", v[0], v[1], v[2]);
     }
     out.push_str("</DataArray>\n");
-    let _ = writeln!(out, "<DataArray type=\"Float64\" Name=\"force_n\" NumberOfComponents=\"3\" format=\"ascii\">");
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"Float64\" Name=\"force_n\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
     for v in &p.force {
         let _ = writeln!(out, "{} {} {}", v[0], v[1], v[2]);
     }
@@ -81,10 +102,28 @@ pub fn cracks_vtu(cracks: &[CrackEvent]) -> String {
     points(&mut out, cracks.iter().map(|c| [c.x_m, c.y_m, c.z_m]));
     vertex_cells(&mut out, n);
     out.push_str("<PointData Scalars=\"kind\">\n");
-    scalar(&mut out, "kind", "Int32", cracks.iter().map(|c| c.kind.yade_code().to_string()));
-    scalar(&mut out, "size_m", "Float64", cracks.iter().map(|c| c.size_m.to_string()));
-    scalar(&mut out, "step", "Int64", cracks.iter().map(|c| c.step.to_string()));
-    let _ = writeln!(out, "<DataArray type=\"Float64\" Name=\"normal\" NumberOfComponents=\"3\" format=\"ascii\">");
+    scalar(
+        &mut out,
+        "kind",
+        "Int32",
+        cracks.iter().map(|c| c.kind.yade_code().to_string()),
+    );
+    scalar(
+        &mut out,
+        "size_m",
+        "Float64",
+        cracks.iter().map(|c| c.size_m.to_string()),
+    );
+    scalar(
+        &mut out,
+        "step",
+        "Int64",
+        cracks.iter().map(|c| c.step.to_string()),
+    );
+    let _ = writeln!(
+        out,
+        "<DataArray type=\"Float64\" Name=\"normal\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
     for c in cracks {
         let _ = writeln!(out, "{} {} {}", c.nx, c.ny, c.nz);
     }

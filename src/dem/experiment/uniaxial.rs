@@ -66,15 +66,28 @@ fn d_max() -> u64 {
 impl UniaxialSpec {
     /// Defaults for `loading`.
     pub fn new(loading: Loading) -> Self {
-        UniaxialSpec { loading, strain_rate_per_s: d_rate(), group_thickness_radii: d_thick(), stop_fraction: d_stop(), max_steps: d_max() }
+        UniaxialSpec {
+            loading,
+            strain_rate_per_s: d_rate(),
+            group_thickness_radii: d_thick(),
+            stop_fraction: d_stop(),
+            max_steps: d_max(),
+        }
     }
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), DemError> {
         positive("experiment.strain_rate_per_s", self.strain_rate_per_s)?;
-        positive("experiment.group_thickness_radii", self.group_thickness_radii)?;
+        positive(
+            "experiment.group_thickness_radii",
+            self.group_thickness_radii,
+        )?;
         if !(self.stop_fraction > 0.0 && self.stop_fraction < 1.0) {
-            return Err(DemError::invalid("experiment.stop_fraction", self.stop_fraction, "must be in (0, 1)"));
+            return Err(DemError::invalid(
+                "experiment.stop_fraction",
+                self.stop_fraction,
+                "must be in (0, 1)",
+            ));
         }
         if self.max_steps == 0 {
             return Err(DemError::invalid("experiment.max_steps", 0, "must be >= 1"));
@@ -184,14 +197,30 @@ pub fn prepare(sim: &mut Sim, spec: &UniaxialSpec) -> Result<UniaxialSetup, DemE
         }
     }
     if bottom.is_empty() || top.is_empty() {
-        return Err(DemError::invalid("experiment.group_thickness_radii", spec.group_thickness_radii, "leaves an end group empty"));
+        return Err(DemError::invalid(
+            "experiment.group_thickness_radii",
+            spec.group_thickness_radii,
+            "leaves an end group empty",
+        ));
     }
     let sign = match spec.loading {
         Loading::Compression => 1.0,
         Loading::Tension => -1.0,
     };
-    sim.groups = vec![GroupMotion::FREE, GroupMotion::z_only(sign * v), GroupMotion::z_only(-sign * v)];
-    Ok(UniaxialSetup { length_m, area_m2, end_speed_m_s: v, n_bottom: bottom.len(), n_top: top.len(), bottom, top })
+    sim.groups = vec![
+        GroupMotion::FREE,
+        GroupMotion::z_only(sign * v),
+        GroupMotion::z_only(-sign * v),
+    ];
+    Ok(UniaxialSetup {
+        length_m,
+        area_m2,
+        end_speed_m_s: v,
+        n_bottom: bottom.len(),
+        n_top: top.len(),
+        bottom,
+        top,
+    })
 }
 
 /// σ from the forces on the end groups [Pa], compression positive.
@@ -236,7 +265,8 @@ pub fn run(
             break;
         }
         let cracked = s.cracks_tensile + s.cracks_shear > 0;
-        if cracked && samples.len() - 1 > peak_idx && s.stress_pa.abs() < spec.stop_fraction * peak {
+        if cracked && samples.len() - 1 > peak_idx && s.stress_pa.abs() < spec.stop_fraction * peak
+        {
             stop = StopReason::PostPeak;
             break;
         }
