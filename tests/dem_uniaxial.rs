@@ -45,6 +45,11 @@ fn reference_prism_gives_12881_bonds_and_the_yade_groups() {
 #[test]
 fn shear_box_packings_give_the_yade_bond_counts_and_notch() {
     assert_eq!(packing_sim("shearbox_packing.csv").bonds.len(), 33996);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings");
+    let text = std::fs::read_to_string(dir.join("shearbox_groups.csv")).unwrap();
+    let groups =
+        riedel::dem::packing::parse_groups_csv(&text, "shearbox_groups.csv", 7166).unwrap();
+    assert!(groups.iter().all(|g| *g <= 2) && groups.contains(&1) && groups.contains(&2));
     let mut sim = packing_sim("paperbox_packing.csv");
     assert_eq!(sim.particles.len(), 13318);
     assert_eq!(sim.bonds.len(), 60127);

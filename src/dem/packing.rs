@@ -131,6 +131,55 @@ pub fn load_csv(path: &Path) -> Result<Packing, DemError> {
     parse_csv(&text, &name)
 }
 
+/// Parse a group file `id,group` (header optional; Yade's `*_groups.csv`) for `n` particles:
+/// every id in 0..n exactly once. Rows are 1-based line numbers in messages.
+pub fn parse_groups_csv(text: &str, name: &str, n: usize) -> Result<Vec<u16>, DemError> {
+    let row_err = |row: usize, message: String| DemError::PackingRow {
+        file: name.to_string(),
+        row,
+        message,
+    };
+    let mut group = vec![u16::MAX; n];
+    for (ln, line) in text.lines().enumerate() {
+        let row = ln + 1;
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') || (ln == 0 && line.starts_with("id")) {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() != 2 {
+            return Err(row_err(
+                row,
+                format!("{} fields, expected 2 (id,group)", f.len()),
+            ));
+        }
+        let id: usize = f[0]
+            .parse()
+            .map_err(|_| row_err(row, format!("id = `{}` is not an index", f[0])))?;
+        let g: u16 = f[1]
+            .parse()
+            .map_err(|_| row_err(row, format!("group = `{}` is not a group index", f[1])))?;
+        if id >= n {
+            return Err(row_err(
+                row,
+                format!("id = {id} must be < {n} (the number of particles)"),
+            ));
+        }
+        if group[id] != u16::MAX {
+            return Err(row_err(row, format!("id = {id} appears twice")));
+        }
+        group[id] = g;
+    }
+    if let Some(k) = group.iter().position(|g| *g == u16::MAX) {
+        return Err(DemError::invalid(
+            format!("{name}: group of particle {k}"),
+            "missing",
+            "must be given",
+        ));
+    }
+    Ok(group)
+}
+
 /// Settings of the packing generator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -367,6 +416,22 @@ mod tests {
             e.to_string(),
             "short.csv row 1: 3 fields, expected 4 (x_m,y_m,z_m,radius_m)"
         );
+    }
+
+    #[test]
+    fn group_files_are_checked() {
+        assert_eq!(
+            parse_groups_csv("id,group\n0,1\n1,0\n", "g.csv", 2).unwrap(),
+            vec![1, 0]
+        );
+        let e = parse_groups_csv("id,group\n0,1\n0,2\n", "g.csv", 2)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "g.csv row 3: id = 0 appears twice");
+        let e = parse_groups_csv("0,1\n", "g.csv", 2)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "g.csv: group of particle 1 = missing must be given");
     }
 
     #[test]
