@@ -1,6 +1,7 @@
 # Yade (2023.02a, JCFpm) reference run of the uniaxial protocol on sims/packings/uniax_packing.csv,
 # for comparison with `riedel sim sims/uniaxial_{compression,tension}.toml`.
-# Run: LOADING=compression yade -n -x sims/yade/uniaxial_jcfpm.py   (or LOADING=tension)
+# Run from the repository root: LOADING=compression yade -n -x sims/yade/uniaxial_jcfpm.py
+# (or LOADING=tension).
 # Writes sims/out/yade_<loading>/{summary.json, stress_strain.csv, cracks_<loading>.txt}.
 import json, math, os, time
 from yade import O
@@ -8,15 +9,15 @@ from yade.wrapper import *
 from yade import utils
 
 loading = os.environ.get('LOADING', 'compression')
-here = os.path.dirname(os.path.abspath(__file__))
-out = os.path.join(here, '..', 'out', 'yade_' + loading)
+root = os.getcwd()
+out = os.path.join(root, 'sims', 'out', 'yade_' + loading)
 os.makedirs(out, exist_ok=True)
 E, rho, ksr, phi, t, c, gamma = 15e9, 2500.0, 0.3, 18.0, 4.5e6, 45e6, 1.3
 rate = 0.5
 O.materials.append(JCFpmMat(type=1, young=E, poisson=ksr, frictionAngle=math.radians(phi),
                             residualFrictionAngle=math.radians(phi), density=rho,
                             tensileStrength=t, cohesion=c, label='mat'))
-rows = [l.strip().split(',') for l in open(os.path.join(here, '..', 'packings', 'uniax_packing.csv'))][1:]
+rows = [l.strip().split(',') for l in open(os.path.join(root, 'sims', 'packings', 'uniax_packing.csv'))][1:]
 for x, y, z, r in rows:
     O.bodies.append(utils.sphere((float(x), float(y), float(z)), float(r), material='mat'))
 zs = [b.state.pos[2] for b in O.bodies]
@@ -43,6 +44,7 @@ O.engines = [
     NewtonIntegrator(damping=0.4),
 ]
 O.dt = 0.5 * min(rs) / math.sqrt(E / rho)
+os.chdir(out)  # the crack file cracks_<Key>.txt goes to the working directory
 O.step()
 aabb.aabbEnlargeFactor = 1.0
 geom.interactionDetectionFactor = 1.0
