@@ -450,8 +450,8 @@ mod tests {
         assert!(rep.max_overlap_rel < 0.05, "{rep:?}");
         assert!(rep.contacts_per_sphere > 3.0, "{rep:?}");
         for (p, r) in a.pos.iter().zip(&a.radius) {
-            for k in 0..3 {
-                assert!(p[k] - r >= -1e-12 && p[k] + r <= spec.box_m[k] + 1e-12);
+            for (c, l) in p.iter().zip(spec.box_m) {
+                assert!(c - r >= -1e-12 && c + r <= l + 1e-12);
             }
         }
     }

@@ -337,7 +337,7 @@ impl Sim {
         self.timers.rebuild += t1 - t0;
         self.step += 1;
         self.time_s += self.params.dt_s;
-        if self.step % self.params.finite_check_every == 0 {
+        if self.step.is_multiple_of(self.params.finite_check_every) {
             self.check_finite()?;
         }
         Ok(())
