@@ -45,11 +45,18 @@ pub fn norm(a: V3) -> f64 {
 /// Sign with sign(0) = 0 (as Yade's `Mathr::Sign`).
 #[inline(always)]
 pub fn sign0(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
+    // branchless: the sign of the damping term is data-dependent and unpredictable
+    ((x > 0.0) as i8 - (x < 0.0) as i8) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn sign0_matches_yade() {
+        assert_eq!(super::sign0(2.5), 1.0);
+        assert_eq!(super::sign0(-1e-300), -1.0);
+        assert_eq!(super::sign0(0.0), 0.0);
+        assert_eq!(super::sign0(-0.0), 0.0);
+        assert_eq!(super::sign0(f64::NAN), 0.0);
     }
 }
