@@ -128,7 +128,7 @@ impl ArctanLaw {
     pub fn ratio_checked(&self, omega: f64) -> Result<f64, LawError> {
         check_angle(omega)?;
         let r = self.eval(omega);
-        if !(r > 0.0) || !r.is_finite() {
+        if r.is_nan() || r <= 0.0 || !r.is_finite() {
             return Err(LawError::NonPositiveRatio { omega_deg: omega.to_degrees(), s_over_t: r });
         }
         Ok(r)

@@ -32,6 +32,8 @@
 //! assert!((thickness_m - 9202.0).abs() < 5.0);
 //! ```
 #![warn(missing_docs)]
+// Units are written in brackets (`[m]`, `[deg]`) as in Yade's docs; they are not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod cli;
 pub mod dataset;

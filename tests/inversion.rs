@@ -236,7 +236,7 @@ fn replicate(index: usize, params: ArctanLaw, converged: bool) -> Replicate {
         params,
         converged,
         at_edge: false,
-        rss: 0.1,
+        rss: Some(0.1),
         iterations: 10,
     }
 }
