@@ -6,7 +6,7 @@
 use std::hint::black_box;
 use std::path::Path;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group};
 use rand::Rng as _;
 use riedel::dem::experiment::uniaxial::{self, Loading, UniaxialSpec};
 use riedel::dem::packing::load_csv;
@@ -116,4 +116,47 @@ fn bench_grid(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench_prism, bench_scaling, bench_grid);
-criterion_main!(benches);
+
+/// User + system CPU time of this process [s] (Linux `/proc/self/stat`, 10 ms ticks).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    (f[0] + f[1]) / 100.0
+}
+
+/// `DEM_CPU=1 cargo bench --bench dem`: wall and CPU time per bond-step of the prism over 4000
+/// steps at 1 and 2 threads (on a loaded machine the CPU figure is the honest one).
+fn cpu_report() {
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut sim = prism();
+        let mut cracks = Vec::new();
+        let (t0, c0) = (std::time::Instant::now(), cpu_s());
+        pool.install(|| sim.run(4000, &mut cracks).unwrap());
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+        let bs = sim.bond_steps as f64;
+        println!(
+            "prism, {threads} thread(s), 4000 steps: {:.1} ns per bond-step wall, {:.1} ns CPU (all threads)",
+            wall * 1e9 / bs,
+            cpu * 1e9 / bs
+        );
+    }
+}
+
+fn main() {
+    if std::env::var_os("DEM_CPU").is_some() {
+        cpu_report();
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
