@@ -15,11 +15,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    fs::create_dir_all(dir).with_context(|| format!("cannot create directory {}", dir.display()))?;
+    fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create directory {}", dir.display()))?;
     let file_name = path
         .file_name()
         .with_context(|| format!("output path {} has no file name", path.display()))?;
-    let tmp = dir.join(format!(".{}.tmp{}", file_name.to_string_lossy(), std::process::id()));
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        file_name.to_string_lossy(),
+        std::process::id()
+    ));
     {
         let mut f = fs::File::create(&tmp)
             .with_context(|| format!("cannot create temporary file {}", tmp.display()))?;
@@ -29,7 +34,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     fs::rename(&tmp, path).with_context(|| {
         let _ = fs::remove_file(&tmp);
-        format!("cannot move {} into place as {}", tmp.display(), path.display())
+        format!(
+            "cannot move {} into place as {}",
+            tmp.display(),
+            path.display()
+        )
     })?;
     Ok(())
 }

@@ -79,7 +79,12 @@ impl Default for ArctanLaw {
 
 impl ArctanLaw {
     /// The published constants of Equation 8: a = 1.2, b = 5/2, c = 1, d = π/2.
-    pub const PUBLISHED: ArctanLaw = ArctanLaw { a: 1.2, b: 2.5, c: 1.0, d: FRAC_PI_2 };
+    pub const PUBLISHED: ArctanLaw = ArctanLaw {
+        a: 1.2,
+        b: 2.5,
+        c: 1.0,
+        d: FRAC_PI_2,
+    };
 
     /// Parameters as `[a, b, c, d]`.
     pub fn to_array(&self) -> [f64; 4] {
@@ -88,7 +93,12 @@ impl ArctanLaw {
 
     /// Parameters from `[a, b, c, d]`.
     pub fn from_array(p: [f64; 4]) -> Self {
-        Self { a: p[0], b: p[1], c: p[2], d: p[3] }
+        Self {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+            d: p[3],
+        }
     }
 
     /// True when all four parameters are finite.
@@ -129,7 +139,10 @@ impl ArctanLaw {
         check_angle(omega)?;
         let r = self.eval(omega);
         if r.is_nan() || r <= 0.0 || !r.is_finite() {
-            return Err(LawError::NonPositiveRatio { omega_deg: omega.to_degrees(), s_over_t: r });
+            return Err(LawError::NonPositiveRatio {
+                omega_deg: omega.to_degrees(),
+                s_over_t: r,
+            });
         }
         Ok(r)
     }
@@ -137,7 +150,10 @@ impl ArctanLaw {
     /// The twist angle [rad] at which the law gives `s_over_t`; errors outside the law's range.
     pub fn inverse(&self, s_over_t: f64) -> Result<f64, LawError> {
         if self.a == 0.0 || self.b == 0.0 || !self.is_finite() {
-            return Err(LawError::Degenerate { a: self.a, b: self.b });
+            return Err(LawError::Degenerate {
+                a: self.a,
+                b: self.b,
+            });
         }
         let (lo, hi) = self.range();
         if !(s_over_t > lo && s_over_t < hi) {
@@ -152,7 +168,9 @@ pub fn check_angle(omega: f64) -> Result<(), LawError> {
     if omega.is_finite() && omega > 0.0 && omega < FRAC_PI_2 {
         Ok(())
     } else {
-        Err(LawError::AngleOutOfRange { omega_deg: omega.to_degrees() })
+        Err(LawError::AngleOutOfRange {
+            omega_deg: omega.to_degrees(),
+        })
     }
 }
 
@@ -167,7 +185,11 @@ mod tests {
         // Values computed by hand from the formula with ω in radians (MODEL-NOTES).
         assert!((L.eval(0.0) - 0.0556).abs() < 5e-5, "{}", L.eval(0.0));
         assert!((L.eval(22.918f64.to_radians()) - FRAC_PI_2).abs() < 1e-4);
-        assert!((L.eval(38f64.to_radians()) - 2.915).abs() < 5e-4, "{}", L.eval(38f64.to_radians()));
+        assert!(
+            (L.eval(38f64.to_radians()) - 2.915).abs() < 5e-4,
+            "{}",
+            L.eval(38f64.to_radians())
+        );
         let (lo, hi) = L.range();
         assert!((lo + 0.3142).abs() < 1e-4 && (hi - 3.4558).abs() < 1e-4);
     }
@@ -179,13 +201,24 @@ mod tests {
             let back = L.inverse(L.eval(w)).unwrap();
             assert!((back - w).abs() < 1e-10, "{deg}: {back}");
         }
-        assert!(matches!(L.inverse(3.5), Err(LawError::RatioOutOfRange { .. })));
-        assert!(matches!(L.inverse(-0.4), Err(LawError::RatioOutOfRange { .. })));
+        assert!(matches!(
+            L.inverse(3.5),
+            Err(LawError::RatioOutOfRange { .. })
+        ));
+        assert!(matches!(
+            L.inverse(-0.4),
+            Err(LawError::RatioOutOfRange { .. })
+        ));
     }
 
     #[test]
     fn jacobian_matches_finite_differences() {
-        let law = ArctanLaw { a: 0.8, b: 3.1, c: 1.3, d: 1.4 };
+        let law = ArctanLaw {
+            a: 0.8,
+            b: 3.1,
+            c: 1.3,
+            d: 1.4,
+        };
         for w in [0.1, 0.4, 0.7, 1.2] {
             let j = law.jacobian(w);
             let p = law.to_array();
@@ -195,8 +228,13 @@ mod tests {
                 hi[k] += h;
                 let mut lo = p;
                 lo[k] -= h;
-                let fd = (ArctanLaw::from_array(hi).eval(w) - ArctanLaw::from_array(lo).eval(w)) / (2.0 * h);
-                assert!((fd - j[k]).abs() < 1e-6, "param {k} at {w}: {fd} vs {}", j[k]);
+                let fd = (ArctanLaw::from_array(hi).eval(w) - ArctanLaw::from_array(lo).eval(w))
+                    / (2.0 * h);
+                assert!(
+                    (fd - j[k]).abs() < 1e-6,
+                    "param {k} at {w}: {fd} vs {}",
+                    j[k]
+                );
             }
             let fd = (law.eval(w + 1e-6) - law.eval(w - 1e-6)) / 2e-6;
             assert!((fd - law.slope(w)).abs() < 1e-6);
@@ -205,11 +243,23 @@ mod tests {
 
     #[test]
     fn checked_ratio_rejects_bad_angles() {
-        assert!(matches!(L.ratio_checked(0.0), Err(LawError::AngleOutOfRange { .. })));
-        assert!(matches!(L.ratio_checked(95f64.to_radians()), Err(LawError::AngleOutOfRange { .. })));
-        assert!(matches!(L.ratio_checked(f64::NAN), Err(LawError::AngleOutOfRange { .. })));
+        assert!(matches!(
+            L.ratio_checked(0.0),
+            Err(LawError::AngleOutOfRange { .. })
+        ));
+        assert!(matches!(
+            L.ratio_checked(95f64.to_radians()),
+            Err(LawError::AngleOutOfRange { .. })
+        ));
+        assert!(matches!(
+            L.ratio_checked(f64::NAN),
+            Err(LawError::AngleOutOfRange { .. })
+        ));
         let shifted = ArctanLaw { d: 0.0, ..L };
-        assert!(matches!(shifted.ratio_checked(0.1), Err(LawError::NonPositiveRatio { .. })));
+        assert!(matches!(
+            shifted.ratio_checked(0.1),
+            Err(LawError::NonPositiveRatio { .. })
+        ));
         assert!(L.ratio_checked(0.3).unwrap() > 0.0);
     }
 }

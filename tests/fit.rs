@@ -31,10 +31,18 @@ fn synthetic(truth: ArctanLaw, n: usize, sd: f64, seed: u64) -> EchelonSet {
             }
         })
         .collect();
-    EchelonSet { records, origins: vec!["synthetic".into()] }
+    EchelonSet {
+        records,
+        origins: vec!["synthetic".into()],
+    }
 }
 
-const TRUTH: ArctanLaw = ArctanLaw { a: 1.0, b: 2.0, c: 0.8, d: 1.6 };
+const TRUTH: ArctanLaw = ArctanLaw {
+    a: 1.0,
+    b: 2.0,
+    c: 0.8,
+    d: 1.6,
+};
 
 #[test]
 fn recovers_known_parameters_within_their_ci() {
@@ -42,10 +50,25 @@ fn recovers_known_parameters_within_their_ci() {
     let opts = FitOptions::default();
     let mut fit = fit_set(&set, &opts).unwrap();
     assert!(fit.converged);
-    let b = bootstrap(&set, &opts, &fit, &BootstrapOptions { replicates: 400, seed: 5, ..Default::default() }, &|| {}).unwrap();
+    let b = bootstrap(
+        &set,
+        &opts,
+        &fit,
+        &BootstrapOptions {
+            replicates: 400,
+            seed: 5,
+            ..Default::default()
+        },
+        &|| {},
+    )
+    .unwrap();
     let ci = b.ci95.to_array();
     for (k, t) in TRUTH.to_array().iter().enumerate() {
-        assert!(ci[k][0] < *t && *t < ci[k][1], "param {k}: truth {t} outside {:?}", ci[k]);
+        assert!(
+            ci[k][0] < *t && *t < ci[k][1],
+            "param {k}: truth {t} outside {:?}",
+            ci[k]
+        );
         let se = fit.stderr.to_array()[k].unwrap();
         assert!((fit.params.to_array()[k] - t).abs() < 4.0 * se, "param {k}");
     }
@@ -70,8 +93,19 @@ fn bootstrap_ci_covers_the_truth_about_95_percent_of_the_time() {
     for s in 0..seeds {
         let set = synthetic(TRUTH, 40, 0.08, 1000 + s);
         let fit = fit_set(&set, &opts).unwrap();
-        let b = bootstrap(&set, &opts, &fit, &BootstrapOptions { replicates: 150, seed: s, grid_deg: vec![], ..Default::default() }, &|| {})
-            .unwrap();
+        let b = bootstrap(
+            &set,
+            &opts,
+            &fit,
+            &BootstrapOptions {
+                replicates: 150,
+                seed: s,
+                grid_deg: vec![],
+                ..Default::default()
+            },
+            &|| {},
+        )
+        .unwrap();
         for (k, t) in TRUTH.to_array().iter().enumerate() {
             let c = b.ci95.to_array()[k];
             covered[k] += usize::from(c[0] <= *t && *t <= c[1]);
@@ -89,16 +123,33 @@ fn bootstrap_is_identical_for_one_and_two_threads() {
     let set = synthetic(TRUTH, 25, 0.1, 11);
     let opts = FitOptions::default();
     let fit = fit_set(&set, &opts).unwrap();
-    let bo = BootstrapOptions { replicates: 300, seed: 42, ..Default::default() };
+    let bo = BootstrapOptions {
+        replicates: 300,
+        seed: 42,
+        ..Default::default()
+    };
     let run = |n| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
         let b = pool.install(|| bootstrap(&set, &opts, &fit, &bo, &|| {}).unwrap());
         serde_json::to_string(&b).unwrap()
     };
     let one = run(1);
     assert_eq!(one, run(2));
     let other_seed = {
-        let b = bootstrap(&set, &opts, &fit, &BootstrapOptions { seed: 43, ..bo.clone() }, &|| {}).unwrap();
+        let b = bootstrap(
+            &set,
+            &opts,
+            &fit,
+            &BootstrapOptions {
+                seed: 43,
+                ..bo.clone()
+            },
+            &|| {},
+        )
+        .unwrap();
         serde_json::to_string(&b).unwrap()
     };
     assert_ne!(one, other_seed, "the seed must matter");
@@ -109,11 +160,20 @@ fn residual_bootstrap_keeps_the_design() {
     let set = synthetic(TRUTH, 30, 0.05, 8);
     let opts = FitOptions::default();
     let fit = fit_set(&set, &opts).unwrap();
-    let bo = BootstrapOptions { replicates: 200, seed: 1, method: riedel::fit::Resampling::Residual, ..Default::default() };
+    let bo = BootstrapOptions {
+        replicates: 200,
+        seed: 1,
+        method: riedel::fit::Resampling::Residual,
+        ..Default::default()
+    };
     let b = bootstrap(&set, &opts, &fit, &bo, &|| {}).unwrap();
     assert_eq!(b.failed, 0);
     let ci = b.ci95.to_array();
     for (k, t) in TRUTH.to_array().iter().enumerate() {
-        assert!(ci[k][0] < *t && *t < ci[k][1], "param {k}: {t} outside {:?}", ci[k]);
+        assert!(
+            ci[k][0] < *t && *t < ci[k][1],
+            "param {k}: {t} outside {:?}",
+            ci[k]
+        );
     }
 }

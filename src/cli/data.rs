@@ -44,7 +44,8 @@ pub fn load_one(path: &Path) -> Result<EchelonSet> {
         let side = DigitizerSidecar::from_toml(&text, &name)?;
         let csv_path = path.parent().unwrap_or(Path::new(".")).join(&side.csv);
         let csv_name = csv_path.display().to_string();
-        let bytes = fs::read(&csv_path).with_context(|| format!("cannot read {csv_name} (named by {name})"))?;
+        let bytes = fs::read(&csv_path)
+            .with_context(|| format!("cannot read {csv_name} (named by {name})"))?;
         Ok(parse_digitizer(&bytes, &csv_name, &side, &name)?)
     } else {
         let bytes = fs::read(path).with_context(|| format!("cannot read {name}"))?;

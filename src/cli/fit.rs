@@ -8,7 +8,9 @@ use clap::Args;
 use super::Global;
 use super::data::{default_datasets, load_all};
 use crate::dataset::EchelonSet;
-use crate::fit::{BootstrapOptions, FitOptions, FitResult, Resampling, bootstrap, bootstrap_warnings, fit_set};
+use crate::fit::{
+    BootstrapOptions, FitOptions, FitResult, Resampling, bootstrap, bootstrap_warnings, fit_set,
+};
 use crate::io::write_string_atomic;
 use crate::law::{ArctanLaw, PARAM_NAMES};
 use crate::report::{fig8::fig8_svg, tables::bootstrap_csv};
@@ -65,11 +67,19 @@ fn param_index(name: &str, flag: &str) -> Result<usize> {
     PARAM_NAMES
         .iter()
         .position(|n| *n == name.trim())
-        .with_context(|| format!("{flag}: unknown parameter `{}`; use a, b, c or d", name.trim()))
+        .with_context(|| {
+            format!(
+                "{flag}: unknown parameter `{}`; use a, b, c or d",
+                name.trim()
+            )
+        })
 }
 
 fn parse_f64(s: &str, flag: &str) -> Result<f64> {
-    let v: f64 = s.trim().parse().with_context(|| format!("{flag}: `{s}` is not a number"))?;
+    let v: f64 = s
+        .trim()
+        .parse()
+        .with_context(|| format!("{flag}: `{s}` is not a number"))?;
     if !v.is_finite() {
         bail!("{flag}: `{s}` is not finite");
     }
@@ -85,14 +95,21 @@ pub fn options(a: &FitArgs) -> Result<(FitOptions, BootstrapOptions)> {
     }
     let mut start = ArctanLaw::PUBLISHED.to_array();
     for s in &a.start {
-        let (n, v) = s.split_once('=').with_context(|| format!("--start `{s}`: expected NAME=VALUE"))?;
+        let (n, v) = s
+            .split_once('=')
+            .with_context(|| format!("--start `{s}`: expected NAME=VALUE"))?;
         start[param_index(n, "--start")?] = parse_f64(v, "--start")?;
     }
     o.start = ArctanLaw::from_array(start);
     for s in &a.bound {
-        let (n, r) = s.split_once('=').with_context(|| format!("--bound `{s}`: expected NAME=LO:HI"))?;
-        let (lo, hi) = r.split_once(':').with_context(|| format!("--bound `{s}`: expected NAME=LO:HI"))?;
-        o.bounds[param_index(n, "--bound")?] = Some((parse_f64(lo, "--bound")?, parse_f64(hi, "--bound")?));
+        let (n, r) = s
+            .split_once('=')
+            .with_context(|| format!("--bound `{s}`: expected NAME=LO:HI"))?;
+        let (lo, hi) = r
+            .split_once(':')
+            .with_context(|| format!("--bound `{s}`: expected NAME=LO:HI"))?;
+        o.bounds[param_index(n, "--bound")?] =
+            Some((parse_f64(lo, "--bound")?, parse_f64(hi, "--bound")?));
     }
     o.weighted = a.weighted;
     o.validate()?;
@@ -109,15 +126,21 @@ pub fn options(a: &FitArgs) -> Result<(FitOptions, BootstrapOptions)> {
 }
 
 /// Fit `set` and run the bootstrap (with a progress bar when asked), warnings merged.
-pub fn fit_with_bootstrap(set: &EchelonSet, o: &FitOptions, b: &BootstrapOptions, g: Global) -> Result<FitResult> {
+pub fn fit_with_bootstrap(
+    set: &EchelonSet,
+    o: &FitOptions,
+    b: &BootstrapOptions,
+    g: Global,
+) -> Result<FitResult> {
     let mut fit = fit_set(set, o)?;
     if b.replicates > 0 {
         let bar = if g.progress() {
-            indicatif::ProgressBar::new(b.replicates as u64)
-                .with_style(
-                    indicatif::ProgressStyle::with_template("bootstrap {bar:40} {pos}/{len} replicates, ETA {eta}")
-                        .expect("valid template"),
+            indicatif::ProgressBar::new(b.replicates as u64).with_style(
+                indicatif::ProgressStyle::with_template(
+                    "bootstrap {bar:40} {pos}/{len} replicates, ETA {eta}",
                 )
+                .expect("valid template"),
+            )
         } else {
             indicatif::ProgressBar::hidden()
         };
@@ -131,12 +154,21 @@ pub fn fit_with_bootstrap(set: &EchelonSet, o: &FitOptions, b: &BootstrapOptions
 
 /// Path of the replicate CSV beside a fit JSON: `fits/NAME.json` → `fits/NAME_bootstrap.csv`.
 pub fn bootstrap_path(json: &Path) -> PathBuf {
-    let stem = json.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "fit".into());
+    let stem = json
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "fit".into());
     json.with_file_name(format!("{stem}_bootstrap.csv"))
 }
 
 /// Write the fit JSON, its replicate CSV and the figure.
-pub fn write_fit(fit: &FitResult, set: &EchelonSet, json: &Path, reports: &Path, title: &str) -> Result<()> {
+pub fn write_fit(
+    fit: &FitResult,
+    set: &EchelonSet,
+    json: &Path,
+    reports: &Path,
+    title: &str,
+) -> Result<()> {
     let text = serde_json::to_string_pretty(fit).context("cannot serialise the fit")?;
     if let Some(b) = &fit.bootstrap {
         write_string_atomic(&bootstrap_path(json), &bootstrap_csv(b))?;
@@ -151,7 +183,11 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     match threads {
         None => Ok(f()),
         Some(0) => bail!("--threads must be ≥ 1"),
-        Some(n) => Ok(rayon::ThreadPoolBuilder::new().num_threads(n).build().context("cannot start the thread pool")?.install(f)),
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .context("cannot start the thread pool")?
+            .install(f)),
     }
 }
 
@@ -168,7 +204,11 @@ pub fn print_summary(fit: &FitResult, g: Global) {
         fit.rss,
         fit.rmse,
         fit.r2,
-        if fit.converged { "converged" } else { "NOT converged" },
+        if fit.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
         fit.iterations
     );
     for k in 0..4 {
@@ -177,8 +217,11 @@ pub fn print_summary(fit: &FitResult, g: Global) {
             "  {} = {:>10.4}  ± {:<10}  95% CI {}",
             PARAM_NAMES[k],
             p[k],
-            se[k].map(|v| format!("{v:.4}")).unwrap_or_else(|| "fixed".into()),
-            ci.map(|c| format!("[{:.4}, {:.4}]", c[0], c[1])).unwrap_or_default()
+            se[k]
+                .map(|v| format!("{v:.4}"))
+                .unwrap_or_else(|| "fixed".into()),
+            ci.map(|c| format!("[{:.4}, {:.4}]", c[0], c[1]))
+                .unwrap_or_default()
         );
     }
     for w in &fit.warnings {
@@ -189,11 +232,19 @@ pub fn print_summary(fit: &FitResult, g: Global) {
 /// Run `riedel fit`.
 pub fn run(a: FitArgs, g: Global) -> Result<()> {
     let (o, b) = options(&a)?;
-    let paths = if a.data.is_empty() { default_datasets(Path::new("."))? } else { a.data.clone() };
+    let paths = if a.data.is_empty() {
+        default_datasets(Path::new("."))?
+    } else {
+        a.data.clone()
+    };
     let set = load_all(&paths)?;
     let fit = with_threads(a.threads, || fit_with_bootstrap(&set, &o, &b, g))??;
     print_summary(&fit, g);
     write_fit(&fit, &set, &a.out, &a.reports, "Equation 8 refit")?;
-    g.info(format!("wrote {} and {}", a.out.display(), a.reports.join("fig8_fit.svg").display()));
+    g.info(format!(
+        "wrote {} and {}",
+        a.out.display(),
+        a.reports.join("fig8_fit.svg").display()
+    ));
     Ok(())
 }

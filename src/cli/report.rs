@@ -10,8 +10,8 @@ use clap::Args;
 use super::Global;
 use super::data::{default_datasets, load_all};
 use super::fit::{fit_with_bootstrap, print_summary, with_threads, write_fit};
-use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use super::invert::{load_catalogue, summary_table, write_invert_outputs};
+use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_catalogue};
 use crate::io::write_string_atomic;
@@ -42,24 +42,56 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let fits_dir = a.root.join("fits");
     let reports = a.root.join("reports");
     let set = load_all(&default_datasets(&a.root)?)?;
-    g.info(format!("{} points from {}", set.len(), set.origins.join(", ")));
-    let boot = BootstrapOptions { replicates: a.bootstrap, seed: a.seed, ..Default::default() };
+    g.info(format!(
+        "{} points from {}",
+        set.len(),
+        set.origins.join(", ")
+    ));
+    let boot = BootstrapOptions {
+        replicates: a.bootstrap,
+        seed: a.seed,
+        ..Default::default()
+    };
 
     // 1. The default refit: all four parameters free, from the published constants.
     let all_free = FitOptions::default();
     let main = with_threads(a.threads, || fit_with_bootstrap(&set, &all_free, &boot, g))??;
     print_summary(&main, g);
-    write_fit(&main, &set, &fits_dir.join("default.json"), &reports, "Equation 8 refit, all parameters free")?;
+    write_fit(
+        &main,
+        &set,
+        &fits_dir.join("default.json"),
+        &reports,
+        "Equation 8 refit, all parameters free",
+    )?;
 
     // 2. A constrained variant: d fixed at the published π/2 (one fewer degree of freedom).
-    let d_fixed = FitOptions { free: [true, true, true, false], ..Default::default() };
+    let d_fixed = FitOptions {
+        free: [true, true, true, false],
+        ..Default::default()
+    };
     let fixed = with_threads(a.threads, || fit_with_bootstrap(&set, &d_fixed, &boot, g))??;
     let text = serde_json::to_string_pretty(&fixed)?;
     write_string_atomic(&fits_dir.join("d_fixed.json"), &text)?;
 
-    let fits = [NamedFit { name: "all_free", fit: &main }, NamedFit { name: "d_fixed", fit: &fixed }];
-    write_string_atomic(&reports.join("fit_summary.csv"), &fit_summary_csv(&fits, &set))?;
-    write_string_atomic(&reports.join("fit_points.csv"), &records_to_csv(&set.records))?;
+    let fits = [
+        NamedFit {
+            name: "all_free",
+            fit: &main,
+        },
+        NamedFit {
+            name: "d_fixed",
+            fit: &fixed,
+        },
+    ];
+    write_string_atomic(
+        &reports.join("fit_summary.csv"),
+        &fit_summary_csv(&fits, &set),
+    )?;
+    write_string_atomic(
+        &reports.join("fit_points.csv"),
+        &records_to_csv(&set.records),
+    )?;
     write_string_atomic(&reports.join("notes.md"), &notes(&set, &main, &fixed))?;
     g.info(format!("wrote {}", list_outputs(&reports, &fits_dir)));
 
@@ -73,45 +105,97 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let band = BandOptions::new(a.samples, a.seed)?;
     for (law, dir) in [
         (LawSource::Published, reports.clone()),
-        (LawSource::from_fit(&main, "fits/default.json")?, reports.join("refit")),
+        (
+            LawSource::from_fit(&main, "fits/default.json")?,
+            reports.join("refit"),
+        ),
     ] {
         let results = with_threads(a.threads, || invert_catalogue(&catalogue, &law, &band))??;
         let paths = write_invert_outputs(&results, &dir)?;
         if !g.quiet {
-            eprintln!("thickness with law `{}`:\n{}", law.label(), summary_table(&results));
+            eprintln!(
+                "thickness with law `{}`:\n{}",
+                law.label(),
+                summary_table(&results)
+            );
         }
-        g.info(format!("wrote {}", paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")));
+        g.info(format!(
+            "wrote {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
     }
     Ok(())
 }
 
 fn list_outputs(reports: &Path, fits: &Path) -> String {
-    ["fig8_fit.svg", "fit_summary.csv", "fit_points.csv", "notes.md"]
-        .iter()
-        .map(|f| reports.join(f).display().to_string())
-        .chain(["default.json", "default_bootstrap.csv", "d_fixed.json"].iter().map(|f| fits.join(f).display().to_string()))
-        .collect::<Vec<_>>()
-        .join(", ")
+    [
+        "fig8_fit.svg",
+        "fit_summary.csv",
+        "fit_points.csv",
+        "notes.md",
+    ]
+    .iter()
+    .map(|f| reports.join(f).display().to_string())
+    .chain(
+        ["default.json", "default_bootstrap.csv", "d_fixed.json"]
+            .iter()
+            .map(|f| fits.join(f).display().to_string()),
+    )
+    .collect::<Vec<_>>()
+    .join(", ")
 }
 
 /// The report's notes: what the fits say, and where the paper contradicts itself.
 pub fn notes(set: &EchelonSet, main: &FitResult, fixed: &FitResult) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# riedel report: notes\n");
-    let _ = writeln!(s, "Data: {} points from {}.\n", set.len(), set.origins.join(", "));
+    let _ = writeln!(
+        s,
+        "Data: {} points from {}.\n",
+        set.len(),
+        set.origins.join(", ")
+    );
     for (name, f) in [("all parameters free", main), ("d fixed at π/2", fixed)] {
         let p = f.params;
         let _ = writeln!(
             s,
             "## Fit, {name}\n\na = {:.4}, b = {:.4}, c = {:.4}, d = {:.4}; RSS {:.6}, RMSE {:.4}, R² {:.3}, {} in {} iterations.",
-            p.a, p.b, p.c, p.d, f.rss, f.rmse, f.r2, if f.converged { "converged" } else { "not converged" }, f.iterations
+            p.a,
+            p.b,
+            p.c,
+            p.d,
+            f.rss,
+            f.rmse,
+            f.r2,
+            if f.converged {
+                "converged"
+            } else {
+                "not converged"
+            },
+            f.iterations
         );
         if let Some(b) = &f.bootstrap {
             let c = b.ci95.to_array();
             let _ = writeln!(
                 s,
                 "Bootstrap ({:?}, {} replicates, seed {}): {} failed, {} at the edge. 95 % CIs: a [{:.4}, {:.4}], b [{:.4}, {:.4e}], c [{:.4}, {:.4e}], d [{:.4}, {:.4}].",
-                b.method, b.replicates, b.seed, b.failed, b.at_edge, c[0][0], c[0][1], c[1][0], c[1][1], c[2][0], c[2][1], c[3][0], c[3][1]
+                b.method,
+                b.replicates,
+                b.seed,
+                b.failed,
+                b.at_edge,
+                c[0][0],
+                c[0][1],
+                c[1][0],
+                c[1][1],
+                c[2][0],
+                c[2][1],
+                c[3][0],
+                c[3][1]
             );
         }
         for w in &f.warnings {
@@ -120,20 +204,35 @@ pub fn notes(set: &EchelonSet, main: &FitResult, fixed: &FitResult) -> String {
         let _ = writeln!(s);
     }
     let _ = writeln!(s, "## Where the paper contradicts itself\n");
-    let mut tt: Vec<_> = set.records.iter().filter(|r| r.mode == Mode::Transtension).collect();
+    let mut tt: Vec<_> = set
+        .records
+        .iter()
+        .filter(|r| r.mode == Mode::Transtension)
+        .collect();
     tt.sort_by(|a, b| a.mode_angle.total_cmp(&b.mode_angle));
     if tt.len() >= 2 {
         let rising = tt.windows(2).all(|w| w[1].omega >= w[0].omega);
         let row = tt
             .iter()
-            .map(|r| format!("θ_D = {:.0}° → ω = {:.0}°, S/T = {:.2}", r.mode_angle.to_degrees(), r.omega.to_degrees(), r.s_over_t))
+            .map(|r| {
+                format!(
+                    "θ_D = {:.0}° → ω = {:.0}°, S/T = {:.2}",
+                    r.mode_angle.to_degrees(),
+                    r.omega.to_degrees(),
+                    r.s_over_t
+                )
+            })
             .collect::<Vec<_>>()
             .join("; ");
         let _ = writeln!(
             s,
             "- Transtension: the text (Section 2.3.2) says ω and S \"decrease strongly\" as the divergence angle θ_D grows, \
              while the data ({row}) {} with θ_D. The data are fitted as printed; the embedded DEM is to tell which reading holds.",
-            if rising { "rise" } else { "do not rise monotonically" }
+            if rising {
+                "rise"
+            } else {
+                "do not rise monotonically"
+            }
         );
     }
     let _ = writeln!(

@@ -92,10 +92,15 @@ pub struct DigitizerSidecar {
 impl DigitizerSidecar {
     /// Parse a sidecar from TOML text; `origin` names the file in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, DatasetError> {
-        let s: Self = toml::from_str(text)
-            .map_err(|e| DatasetError::Sidecar { origin: origin.into(), message: e.to_string() })?;
+        let s: Self = toml::from_str(text).map_err(|e| DatasetError::Sidecar {
+            origin: origin.into(),
+            message: e.to_string(),
+        })?;
         if s.series.is_empty() {
-            return Err(DatasetError::Sidecar { origin: origin.into(), message: "no [[series]] given".into() });
+            return Err(DatasetError::Sidecar {
+                origin: origin.into(),
+                message: "no [[series]] given".into(),
+            });
         }
         Ok(s)
     }
@@ -109,11 +114,20 @@ pub fn parse_digitizer(
     sidecar: &DigitizerSidecar,
     sidecar_origin: &str,
 ) -> Result<EchelonSet, DatasetError> {
-    let side_err = |m: String| DatasetError::Sidecar { origin: sidecar_origin.into(), message: m };
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(bytes);
+    let side_err = |m: String| DatasetError::Sidecar {
+        origin: sidecar_origin.into(),
+        message: m,
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(bytes);
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (i, r) in rdr.records().enumerate() {
-        let r = r.map_err(|e| DatasetError::Csv { origin: origin.into(), message: format!("line {}: {e}", i + 1) })?;
+        let r = r.map_err(|e| DatasetError::Csv {
+            origin: origin.into(),
+            message: format!("line {}: {e}", i + 1),
+        })?;
         rows.push(r.iter().map(|c| c.trim().to_string()).collect());
     }
     let is_num = |s: &str| s.parse::<f64>().is_ok();
@@ -122,7 +136,9 @@ pub fn parse_digitizer(
     if let Some(h) = rows.first() {
         if !h.iter().filter(|c| !c.is_empty()).all(|c| is_num(c)) {
             // Header row of series names, each spanning two columns.
-            names = (0..h.len().div_ceil(2)).map(|k| h.get(2 * k).cloned().filter(|s| !s.is_empty())).collect();
+            names = (0..h.len().div_ceil(2))
+                .map(|k| h.get(2 * k).cloned().filter(|s| !s.is_empty()))
+                .collect();
             first_data = 1;
             if let Some(h2) = rows.get(1) {
                 if h2.iter().any(|c| c.eq_ignore_ascii_case("x")) {
@@ -132,9 +148,15 @@ pub fn parse_digitizer(
         }
     }
     if rows.len() <= first_data {
-        return Err(DatasetError::Empty { origin: origin.into() });
+        return Err(DatasetError::Empty {
+            origin: origin.into(),
+        });
     }
-    let n_pairs = rows[first_data..].iter().map(|r| r.len().div_ceil(2)).max().unwrap_or(0);
+    let n_pairs = rows[first_data..]
+        .iter()
+        .map(|r| r.len().div_ceil(2))
+        .max()
+        .unwrap_or(0);
     let mut records = Vec::new();
     for (k, spec) in sidecar.series.iter().enumerate() {
         let col = match &spec.name {
@@ -143,37 +165,72 @@ pub fn parse_digitizer(
                 .position(|m| m.as_deref() == Some(n.as_str()))
                 .ok_or_else(|| {
                     let found: Vec<_> = names.iter().flatten().cloned().collect();
-                    side_err(format!("series `{n}` is not in {origin}; it has {}", found.join(", ")))
+                    side_err(format!(
+                        "series `{n}` is not in {origin}; it has {}",
+                        found.join(", ")
+                    ))
                 })?,
             _ if names.is_empty() && sidecar.series.len() == 1 => 0,
-            None => return Err(side_err(format!("series {} has no `name` but the export has several series", k + 1))),
-            Some(n) => return Err(side_err(format!("series `{n}` named but {origin} has no header row"))),
+            None => {
+                return Err(side_err(format!(
+                    "series {} has no `name` but the export has several series",
+                    k + 1
+                )));
+            }
+            Some(n) => {
+                return Err(side_err(format!(
+                    "series `{n}` named but {origin} has no header row"
+                )));
+            }
         };
         if col >= n_pairs {
-            return Err(side_err(format!("series {} has no data columns in {origin}", k + 1)));
+            return Err(side_err(format!(
+                "series {} has no data columns in {origin}",
+                k + 1
+            )));
         }
-        let label = spec.name.clone().unwrap_or_else(|| format!("series {}", k + 1));
+        let label = spec
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("series {}", k + 1));
         let material = Material::parse(&spec.material).ok_or_else(|| {
-            side_err(format!("series `{label}`: material `{}` is not one of {}", spec.material, Material::NAMES.join(", ")))
+            side_err(format!(
+                "series `{label}`: material `{}` is not one of {}",
+                spec.material,
+                Material::NAMES.join(", ")
+            ))
         })?;
         let mode = match &spec.mode {
             None => Mode::Pss,
-            Some(m) => Mode::parse(m)
-                .ok_or_else(|| side_err(format!("series `{label}`: mode `{m}` is not one of {}", Mode::NAMES.join(", "))))?,
+            Some(m) => Mode::parse(m).ok_or_else(|| {
+                side_err(format!(
+                    "series `{label}`: mode `{m}` is not one of {}",
+                    Mode::NAMES.join(", ")
+                ))
+            })?,
         };
         let method = match spec.method.as_deref() {
             None => Method::Digitised,
             Some(m) => match Method::parse(m) {
                 Some(x @ (Method::Digitised | Method::Synthetic)) => x,
-                _ => return Err(side_err(format!("series `{label}`: method `{m}` must be digitised or synthetic"))),
+                _ => {
+                    return Err(side_err(format!(
+                        "series `{label}`: method `{m}` must be digitised or synthetic"
+                    )));
+                }
             },
         };
         let theta = spec.mode_angle_deg.unwrap_or(0.0);
         if !(0.0..90.0).contains(&theta) || (mode == Mode::Pss && theta != 0.0) {
-            return Err(side_err(format!("series `{label}`: mode_angle_deg = {theta} must be in [0, 90), 0 for pss")));
+            return Err(side_err(format!(
+                "series `{label}`: mode_angle_deg = {theta} must be in [0, 90), 0 for pss"
+            )));
         }
         for (i, row) in rows.iter().enumerate().skip(first_data) {
-            let (xs, ys) = (row.get(2 * col).map(String::as_str).unwrap_or(""), row.get(2 * col + 1).map(String::as_str).unwrap_or(""));
+            let (xs, ys) = (
+                row.get(2 * col).map(String::as_str).unwrap_or(""),
+                row.get(2 * col + 1).map(String::as_str).unwrap_or(""),
+            );
             if xs.is_empty() && ys.is_empty() {
                 continue;
             }
@@ -222,9 +279,14 @@ pub fn parse_digitizer(
         }
     }
     if records.is_empty() {
-        return Err(DatasetError::Empty { origin: origin.into() });
+        return Err(DatasetError::Empty {
+            origin: origin.into(),
+        });
     }
-    Ok(EchelonSet { records, origins: vec![origin.to_string()] })
+    Ok(EchelonSet {
+        records,
+        origins: vec![origin.to_string()],
+    })
 }
 
 #[cfg(test)]
@@ -258,7 +320,13 @@ note = "made up for a unit test"
         assert_eq!(set.len(), 3);
         assert_eq!(set.records[0].material, Material::Sand);
         assert!((set.records[0].omega - 30f64.to_radians()).abs() < 1e-15);
-        assert_eq!(set.records.iter().filter(|r| r.material == Material::Clay).count(), 2);
+        assert_eq!(
+            set.records
+                .iter()
+                .filter(|r| r.material == Material::Clay)
+                .count(),
+            2
+        );
         assert!(set.records.iter().all(|r| r.method == Method::Synthetic));
     }
 
@@ -278,15 +346,28 @@ note = "made up for a unit test"
     #[test]
     fn bad_points_and_sidecars_are_named() {
         let side = DigitizerSidecar::from_toml(SIDE, "s.toml").unwrap();
-        let e = parse_digitizer(b"Synthetic clay,,Synthetic sand,\n20,1.2,95,2\n", "export.csv", &side, "s.toml")
-            .unwrap_err();
+        let e = parse_digitizer(
+            b"Synthetic clay,,Synthetic sand,\n20,1.2,95,2\n",
+            "export.csv",
+            &side,
+            "s.toml",
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "export.csv line 2, column `x of series `Synthetic sand``: value `95` must be a twist angle in (0°, 90°)"
         );
         let e = parse_digitizer(b"Other,,\n20,1.2\n", "export.csv", &side, "s.toml").unwrap_err();
-        assert!(e.to_string().contains("series `Synthetic sand` is not in export.csv"), "{e}");
-        let e = DigitizerSidecar::from_toml("csv='a'\n[axes]\nx='degrees'\ny='s_over_t'\n[[series]]\nsource='s'\nmaterial='clay'\n", "s.toml").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("series `Synthetic sand` is not in export.csv"),
+            "{e}"
+        );
+        let e = DigitizerSidecar::from_toml(
+            "csv='a'\n[axes]\nx='degrees'\ny='s_over_t'\n[[series]]\nsource='s'\nmaterial='clay'\n",
+            "s.toml",
+        )
+        .unwrap_err();
         assert!(e.to_string().starts_with("s.toml:"), "{e}");
     }
 }

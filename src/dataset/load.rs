@@ -36,7 +36,9 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
     let text_rows = read_text_frame(bytes, origin)?;
     let (names, rows) = text_rows;
     if rows.is_empty() {
-        return Err(DatasetError::Empty { origin: origin.into() });
+        return Err(DatasetError::Empty {
+            origin: origin.into(),
+        });
     }
     for n in &names {
         if !COLUMNS.contains(&n.as_str()) {
@@ -47,7 +49,11 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
             });
         }
     }
-    let idx: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
+    let idx: HashMap<&str, usize> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.as_str(), i))
+        .collect();
     for r in REQUIRED {
         if !idx.contains_key(r) {
             return Err(DatasetError::MissingColumn {
@@ -60,7 +66,11 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
     let has_ratio = idx.contains_key("s_over_t");
     let has_geom = idx.contains_key("spacing") && idx.contains_key("thickness");
     if !has_ratio && !has_geom {
-        let column = if idx.contains_key("spacing") { "thickness" } else { "s_over_t" };
+        let column = if idx.contains_key("spacing") {
+            "thickness"
+        } else {
+            "s_over_t"
+        };
         return Err(DatasetError::MissingColumn {
             origin: origin.into(),
             column: column.into(),
@@ -69,18 +79,37 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
     }
     let mut records = Vec::with_capacity(rows.len());
     for (k, row) in rows.iter().enumerate() {
-        let cell = |c: &str| idx.get(c).and_then(|&i| row[i].as_deref()).map(str::trim).filter(|s| !s.is_empty());
-        let ctx = Ctx { origin, line: k + 2 };
+        let cell = |c: &str| {
+            idx.get(c)
+                .and_then(|&i| row[i].as_deref())
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+        };
+        let ctx = Ctx {
+            origin,
+            line: k + 2,
+        };
         records.push(parse_row(&ctx, &cell)?);
     }
-    Ok(EchelonSet { records, origins: vec![origin.to_string()] })
+    Ok(EchelonSet {
+        records,
+        origins: vec![origin.to_string()],
+    })
 }
 
 /// Read a CSV into (header names, rows of optional text cells) with polars, every column as text.
-fn read_text_frame(bytes: &[u8], origin: &str) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), DatasetError> {
-    let csv_err = |e: PolarsError| DatasetError::Csv { origin: origin.into(), message: e.to_string() };
+fn read_text_frame(
+    bytes: &[u8],
+    origin: &str,
+) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), DatasetError> {
+    let csv_err = |e: PolarsError| DatasetError::Csv {
+        origin: origin.into(),
+        message: e.to_string(),
+    };
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(DatasetError::Empty { origin: origin.into() });
+        return Err(DatasetError::Empty {
+            origin: origin.into(),
+        });
     }
     let df = CsvReadOptions::default()
         .with_has_header(true)
@@ -89,14 +118,20 @@ fn read_text_frame(bytes: &[u8], origin: &str) -> Result<(Vec<String>, Vec<Vec<O
         .into_reader_with_file_handle(Cursor::new(bytes.to_vec()))
         .finish()
         .map_err(csv_err)?;
-    let names: Vec<String> = df.get_column_names().iter().map(|s| s.trim().to_string()).collect();
+    let names: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|s| s.trim().to_string())
+        .collect();
     let mut cols = Vec::with_capacity(names.len());
     for c in df.columns() {
         let s = c.str().map_err(csv_err)?;
         cols.push(s.iter().map(|v| v.map(str::to_string)).collect::<Vec<_>>());
     }
     let height = df.height();
-    let rows = (0..height).map(|i| cols.iter().map(|c| c[i].clone()).collect()).collect();
+    let rows = (0..height)
+        .map(|i| cols.iter().map(|c| c[i].clone()).collect())
+        .collect();
     Ok((names, rows))
 }
 
@@ -117,7 +152,9 @@ impl Ctx<'_> {
     }
 
     fn number(&self, column: &str, raw: &str) -> Result<f64, DatasetError> {
-        let v: f64 = raw.parse().map_err(|_| self.bad(column, raw, "is not a number"))?;
+        let v: f64 = raw
+            .parse()
+            .map_err(|_| self.bad(column, raw, "is not a number"))?;
         if !v.is_finite() {
             return Err(self.bad(column, raw, "is not finite"));
         }
@@ -133,17 +170,36 @@ impl Ctx<'_> {
     }
 }
 
-fn parse_row<'c>(ctx: &Ctx, cell: &dyn Fn(&str) -> Option<&'c str>) -> Result<Record, DatasetError> {
+fn parse_row<'c>(
+    ctx: &Ctx,
+    cell: &dyn Fn(&str) -> Option<&'c str>,
+) -> Result<Record, DatasetError> {
     let need = |c: &str| cell(c).ok_or_else(|| ctx.bad(c, "", "is empty but required"));
     let source = need("source")?.to_string();
     let m = need("material")?;
-    let material = Material::parse(m)
-        .ok_or_else(|| ctx.bad("material", m, format!("is not one of {}", Material::NAMES.join(", "))))?;
+    let material = Material::parse(m).ok_or_else(|| {
+        ctx.bad(
+            "material",
+            m,
+            format!("is not one of {}", Material::NAMES.join(", ")),
+        )
+    })?;
     let m = need("method")?;
-    let method =
-        Method::parse(m).ok_or_else(|| ctx.bad("method", m, format!("is not one of {}", Method::NAMES.join(", "))))?;
+    let method = Method::parse(m).ok_or_else(|| {
+        ctx.bad(
+            "method",
+            m,
+            format!("is not one of {}", Method::NAMES.join(", ")),
+        )
+    })?;
     let m = need("mode")?;
-    let mode = Mode::parse(m).ok_or_else(|| ctx.bad("mode", m, format!("is not one of {}", Mode::NAMES.join(", "))))?;
+    let mode = Mode::parse(m).ok_or_else(|| {
+        ctx.bad(
+            "mode",
+            m,
+            format!("is not one of {}", Mode::NAMES.join(", ")),
+        )
+    })?;
     let mode_angle_deg = match cell("mode_angle_deg") {
         Some(raw) => {
             let v = ctx.number("mode_angle_deg", raw)?;
@@ -156,23 +212,43 @@ fn parse_row<'c>(ctx: &Ctx, cell: &dyn Fn(&str) -> Option<&'c str>) -> Result<Re
             v
         }
         None if mode == Mode::Pss => 0.0,
-        None => return Err(ctx.bad("mode_angle_deg", "", format!("is empty but required for mode `{mode}`"))),
+        None => {
+            return Err(ctx.bad(
+                "mode_angle_deg",
+                "",
+                format!("is empty but required for mode `{mode}`"),
+            ));
+        }
     };
     let raw = need("omega_deg")?;
     let omega_deg = ctx.number("omega_deg", raw)?;
     if !(omega_deg > 0.0 && omega_deg < 90.0) {
         return Err(ctx.bad("omega_deg", raw, "must be in (0, 90) degrees"));
     }
-    let omega_sd = cell("omega_sd_deg").map(|r| ctx.positive("omega_sd_deg", r)).transpose()?;
-    let s_over_t_sd = cell("s_over_t_sd").map(|r| ctx.positive("s_over_t_sd", r)).transpose()?;
-    let thickness = cell("thickness").map(|r| ctx.positive("thickness", r)).transpose()?;
-    let spacing = cell("spacing").map(|r| ctx.positive("spacing", r)).transpose()?;
+    let omega_sd = cell("omega_sd_deg")
+        .map(|r| ctx.positive("omega_sd_deg", r))
+        .transpose()?;
+    let s_over_t_sd = cell("s_over_t_sd")
+        .map(|r| ctx.positive("s_over_t_sd", r))
+        .transpose()?;
+    let thickness = cell("thickness")
+        .map(|r| ctx.positive("thickness", r))
+        .transpose()?;
+    let spacing = cell("spacing")
+        .map(|r| ctx.positive("spacing", r))
+        .transpose()?;
     let length_unit = cell("length_unit").map(str::to_string);
-    let given = cell("s_over_t").map(|r| ctx.positive("s_over_t", r)).transpose()?;
+    let given = cell("s_over_t")
+        .map(|r| ctx.positive("s_over_t", r))
+        .transpose()?;
     let s_over_t = match (given, spacing, thickness) {
         (g, Some(s), Some(t)) => {
             if length_unit.is_none() {
-                return Err(ctx.bad("length_unit", "", "is empty but `spacing` and `thickness` are given"));
+                return Err(ctx.bad(
+                    "length_unit",
+                    "",
+                    "is empty but `spacing` and `thickness` are given",
+                ));
             }
             let r = s / t;
             if let Some(g) = g {
@@ -187,9 +263,19 @@ fn parse_row<'c>(ctx: &Ctx, cell: &dyn Fn(&str) -> Option<&'c str>) -> Result<Re
             r
         }
         (Some(g), None, None) => g,
-        (_, Some(_), None) => return Err(ctx.bad("thickness", "", "is empty but `spacing` is given")),
-        (_, None, Some(_)) => return Err(ctx.bad("spacing", "", "is empty but `thickness` is given")),
-        (None, None, None) => return Err(ctx.bad("s_over_t", "", "is empty and no `spacing`/`thickness` is given")),
+        (_, Some(_), None) => {
+            return Err(ctx.bad("thickness", "", "is empty but `spacing` is given"));
+        }
+        (_, None, Some(_)) => {
+            return Err(ctx.bad("spacing", "", "is empty but `thickness` is given"));
+        }
+        (None, None, None) => {
+            return Err(ctx.bad(
+                "s_over_t",
+                "",
+                "is empty and no `spacing`/`thickness` is given",
+            ));
+        }
     };
     Ok(Record {
         id: cell("id").unwrap_or("").to_string(),
@@ -226,7 +312,11 @@ pub fn records_to_csv(records: &[Record]) -> String {
             f(r.thickness),
             f(r.spacing),
             r.length_unit.clone().unwrap_or_default(),
-            if has_geom { String::new() } else { f(Some(r.s_over_t)) },
+            if has_geom {
+                String::new()
+            } else {
+                f(Some(r.s_over_t))
+            },
             f(Some(r.omega.to_degrees())),
             f(r.omega_sd.map(f64::to_degrees)),
             f(r.s_over_t_sd),
@@ -254,7 +344,9 @@ mod tests {
     const HEAD: &str = "id,source,material,method,mode,mode_angle_deg,thickness,spacing,length_unit,s_over_t,omega_deg,note\n";
 
     fn err(body: &str) -> String {
-        parse_csv(format!("{HEAD}{body}").as_bytes(), "x.csv").unwrap_err().to_string()
+        parse_csv(format!("{HEAD}{body}").as_bytes(), "x.csv")
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
@@ -273,39 +365,97 @@ mod tests {
         let back = parse_csv(records_to_csv(&set.records).as_bytes(), "y.csv").unwrap();
         for (a, b) in set.records.iter().zip(&back.records) {
             assert!((a.omega - b.omega).abs() < 1e-12 && (a.s_over_t - b.s_over_t).abs() < 1e-12);
-            assert_eq!((a.material, a.mode, &a.source), (b.material, b.mode, &b.source));
+            assert_eq!(
+                (a.material, a.mode, &a.source),
+                (b.material, b.mode, &b.source)
+            );
         }
     }
 
     #[test]
     fn rejects_bad_cells_naming_line_column_value() {
         let e = err("a,src,dem,table,pss,,1,3.2,T_ref,,95,\n");
-        assert_eq!(e, "x.csv line 2, column `omega_deg`: value `95` must be in (0, 90) degrees");
-        let e = err("a,src,dem,table,pss,,1,3.2,T_ref,,38,\nb,src,dem,table,pss,,1,3.2,T_ref,,0,\n");
-        assert!(e.starts_with("x.csv line 3, column `omega_deg`: value `0`"), "{e}");
-        assert!(err("a,src,dem,table,pss,,1,3.2,T_ref,,NaN,\n").contains("value `NaN` is not finite"));
-        assert!(err("a,src,dem,table,pss,,1,3.2,T_ref,,3x8,\n").contains("value `3x8` is not a number"));
-        assert!(err("a,src,dem,table,pss,,1,-3.2,T_ref,,38,\n").contains("column `spacing`: value `-3.2` must be > 0"));
-        assert!(err("a,src,dem,table,pss,,0,3.2,T_ref,,38,\n").contains("column `thickness`: value `0` must be > 0"));
-        assert!(err("a,src,dem,table,pss,,,,,-1,38,\n").contains("column `s_over_t`: value `-1` must be > 0"));
-        assert!(err("a,src,basalt,table,pss,,1,3,m,,38,\n").contains("column `material`: value `basalt` is not one of dem, clay"));
-        assert!(err("a,src,dem,guess,pss,,1,3,m,,38,\n").contains("column `method`: value `guess` is not one of"));
-        assert!(err("a,src,dem,table,shear,,1,3,m,,38,\n").contains("column `mode`: value `shear`"));
+        assert_eq!(
+            e,
+            "x.csv line 2, column `omega_deg`: value `95` must be in (0, 90) degrees"
+        );
+        let e =
+            err("a,src,dem,table,pss,,1,3.2,T_ref,,38,\nb,src,dem,table,pss,,1,3.2,T_ref,,0,\n");
+        assert!(
+            e.starts_with("x.csv line 3, column `omega_deg`: value `0`"),
+            "{e}"
+        );
+        assert!(
+            err("a,src,dem,table,pss,,1,3.2,T_ref,,NaN,\n").contains("value `NaN` is not finite")
+        );
+        assert!(
+            err("a,src,dem,table,pss,,1,3.2,T_ref,,3x8,\n").contains("value `3x8` is not a number")
+        );
+        assert!(
+            err("a,src,dem,table,pss,,1,-3.2,T_ref,,38,\n")
+                .contains("column `spacing`: value `-3.2` must be > 0")
+        );
+        assert!(
+            err("a,src,dem,table,pss,,0,3.2,T_ref,,38,\n")
+                .contains("column `thickness`: value `0` must be > 0")
+        );
+        assert!(
+            err("a,src,dem,table,pss,,,,,-1,38,\n")
+                .contains("column `s_over_t`: value `-1` must be > 0")
+        );
+        assert!(
+            err("a,src,basalt,table,pss,,1,3,m,,38,\n")
+                .contains("column `material`: value `basalt` is not one of dem, clay")
+        );
+        assert!(
+            err("a,src,dem,guess,pss,,1,3,m,,38,\n")
+                .contains("column `method`: value `guess` is not one of")
+        );
+        assert!(
+            err("a,src,dem,table,shear,,1,3,m,,38,\n").contains("column `mode`: value `shear`")
+        );
         assert!(err("a,src,dem,table,transtension,,1,3,m,,38,\n").contains("`mode_angle_deg`"));
         assert!(err("a,src,dem,table,pss,,1,3,,,38,\n").contains("column `length_unit`"));
-        assert!(err("a,src,dem,table,pss,,1,3,m,2,38,\n").contains("disagrees with spacing / thickness"));
+        assert!(
+            err("a,src,dem,table,pss,,1,3,m,2,38,\n")
+                .contains("disagrees with spacing / thickness")
+        );
     }
 
     #[test]
     fn rejects_missing_columns_and_empty_files() {
-        let e = parse_csv(b"source,material,method,mode,s_over_t\ns,dem,table,pss,1\n", "m.csv").unwrap_err();
-        assert_eq!(e.to_string(), "m.csv: missing column `omega_deg` (required)");
-        let e = parse_csv(b"source,material,method,mode,omega_deg\ns,dem,table,pss,30\n", "m.csv").unwrap_err();
+        let e = parse_csv(
+            b"source,material,method,mode,s_over_t\ns,dem,table,pss,1\n",
+            "m.csv",
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "m.csv: missing column `omega_deg` (required)"
+        );
+        let e = parse_csv(
+            b"source,material,method,mode,omega_deg\ns,dem,table,pss,30\n",
+            "m.csv",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("missing column `s_over_t`"), "{e}");
-        assert_eq!(parse_csv(b"", "e.csv").unwrap_err(), DatasetError::Empty { origin: "e.csv".into() });
-        assert_eq!(parse_csv(HEAD.as_bytes(), "e.csv").unwrap_err(), DatasetError::Empty { origin: "e.csv".into() });
-        let e = parse_csv(b"source,material,method,mode,omega_deg,s_over_t,colour\ns,dem,table,pss,30,1,red\n", "u.csv")
-            .unwrap_err();
+        assert_eq!(
+            parse_csv(b"", "e.csv").unwrap_err(),
+            DatasetError::Empty {
+                origin: "e.csv".into()
+            }
+        );
+        assert_eq!(
+            parse_csv(HEAD.as_bytes(), "e.csv").unwrap_err(),
+            DatasetError::Empty {
+                origin: "e.csv".into()
+            }
+        );
+        let e = parse_csv(
+            b"source,material,method,mode,omega_deg,s_over_t,colour\ns,dem,table,pss,30,1,red\n",
+            "u.csv",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("unknown column `colour`"), "{e}");
     }
 }

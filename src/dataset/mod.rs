@@ -183,10 +183,16 @@ impl EchelonSet {
             Column::new("material".into(), s(&|x| x.material.to_string())),
             Column::new("method".into(), s(&|x| x.method.to_string())),
             Column::new("mode".into(), s(&|x| x.mode.to_string())),
-            Column::new("mode_angle_deg".into(), o(&|x| Some(x.mode_angle.to_degrees()))),
+            Column::new(
+                "mode_angle_deg".into(),
+                o(&|x| Some(x.mode_angle.to_degrees())),
+            ),
             Column::new("s_over_t".into(), o(&|x| Some(x.s_over_t))),
             Column::new("omega_deg".into(), o(&|x| Some(x.omega.to_degrees()))),
-            Column::new("omega_sd_deg".into(), o(&|x| x.omega_sd.map(f64::to_degrees))),
+            Column::new(
+                "omega_sd_deg".into(),
+                o(&|x| x.omega_sd.map(f64::to_degrees)),
+            ),
             Column::new("s_over_t_sd".into(), o(&|x| x.s_over_t_sd)),
         ])
     }

@@ -15,7 +15,10 @@
 use rand::Rng as _;
 use rayon::prelude::*;
 
-use super::{BandPoint, Bootstrap, FitError, FitOptions, FitResult, PerParam, Replicate, Resampling, at_edge, solve, sqrt_weights};
+use super::{
+    BandPoint, Bootstrap, FitError, FitOptions, FitResult, PerParam, Replicate, Resampling,
+    at_edge, solve, sqrt_weights,
+};
 use crate::dataset::EchelonSet;
 use crate::law::ArctanLaw;
 use crate::rng;
@@ -35,7 +38,12 @@ pub struct BootstrapOptions {
 
 impl Default for BootstrapOptions {
     fn default() -> Self {
-        Self { replicates: 2000, seed: 1, method: Resampling::Case, grid_deg: omega_grid_deg() }
+        Self {
+            replicates: 2000,
+            seed: 1,
+            method: Resampling::Case,
+            grid_deg: omega_grid_deg(),
+        }
     }
 }
 
@@ -67,12 +75,20 @@ pub fn bootstrap(
     let omega = set.omegas();
     let y = set.ratios();
     let n = omega.len();
-    let sqrt_w = if opts.weighted { sqrt_weights(set, &opts.start)? } else { Vec::new() };
+    let sqrt_w = if opts.weighted {
+        sqrt_weights(set, &opts.start)?
+    } else {
+        Vec::new()
+    };
     let k = opts.free.iter().filter(|&&f| f).count();
     let fitted: Vec<f64> = omega.iter().map(|w| main.params.eval(*w)).collect();
     let mut resid: Vec<f64> = y.iter().zip(&fitted).map(|(a, f)| a - f).collect();
     let mean = resid.iter().sum::<f64>() / n as f64;
-    let inflate = if n > k { (n as f64 / (n - k) as f64).sqrt() } else { 1.0 };
+    let inflate = if n > k {
+        (n as f64 / (n - k) as f64).sqrt()
+    } else {
+        1.0
+    };
     resid.iter_mut().for_each(|e| *e = (*e - mean) * inflate);
 
     let run = |index: usize| -> (Replicate, f64) {
@@ -107,7 +123,14 @@ pub fn bootstrap(
                 rss: Some(s.rss).filter(|v| v.is_finite()),
                 iterations: s.iterations,
             },
-            Err(_) => Replicate { index, params: main.params, converged: false, at_edge: false, rss: None, iterations: 0 },
+            Err(_) => Replicate {
+                index,
+                params: main.params,
+                converged: false,
+                at_edge: false,
+                rss: None,
+                iterations: 0,
+            },
         };
         on_done();
         (rep, eps)

@@ -16,7 +16,9 @@ mod bootstrap;
 mod problem;
 mod result;
 
-pub use bootstrap::{BootstrapOptions, bootstrap, bootstrap_warnings, omega_grid_deg, quantile_sorted};
+pub use bootstrap::{
+    BootstrapOptions, bootstrap, bootstrap_warnings, omega_grid_deg, quantile_sorted,
+};
 pub use problem::{LawProblem, Parametrisation};
 pub use result::{BandPoint, Bootstrap, FitResult, PerParam, Replicate, Resampling};
 
@@ -62,7 +64,9 @@ pub enum FitError {
         start: f64,
     },
     /// Weighting was requested but a point has no standard deviation.
-    #[error("weighted fit needs `s_over_t_sd` or `omega_sd_deg` on every point; record {index} ({id}) has neither")]
+    #[error(
+        "weighted fit needs `s_over_t_sd` or `omega_sd_deg` on every point; record {index} ({id}) has neither"
+    )]
     MissingSd {
         /// 0-based record index.
         index: usize,
@@ -114,7 +118,12 @@ impl FitOptions {
         for k in 0..4 {
             if let Some((lo, hi)) = self.bounds[k] {
                 if !(lo < s[k] && s[k] < hi) || !lo.is_finite() || !hi.is_finite() {
-                    return Err(FitError::BadBound { name: PARAM_NAMES[k], lo, hi, start: s[k] });
+                    return Err(FitError::BadBound {
+                        name: PARAM_NAMES[k],
+                        lo,
+                        hi,
+                        start: s[k],
+                    });
                 }
             }
         }
@@ -122,7 +131,11 @@ impl FitOptions {
     }
 
     fn parametrisation(&self, start: ArctanLaw) -> Parametrisation {
-        Parametrisation { free: self.free, base: start.to_array(), bounds: self.bounds }
+        Parametrisation {
+            free: self.free,
+            base: start.to_array(),
+            bounds: self.bounds,
+        }
     }
 }
 
@@ -142,24 +155,40 @@ pub struct Solution {
 }
 
 /// Fit the law to points (`omega` [rad], `y` = S/T) with optional √weights, starting from `start`.
-pub fn solve(omega: &[f64], y: &[f64], sqrt_w: &[f64], opts: &FitOptions, start: ArctanLaw) -> Result<Solution, FitError> {
+pub fn solve(
+    omega: &[f64],
+    y: &[f64],
+    sqrt_w: &[f64],
+    opts: &FitOptions,
+    start: ArctanLaw,
+) -> Result<Solution, FitError> {
     let k = opts.free.iter().filter(|&&f| f).count();
     if k == 0 {
         return Err(FitError::NothingFree);
     }
     if omega.len() != y.len() || (!sqrt_w.is_empty() && sqrt_w.len() != y.len()) {
-        return Err(FitError::Input("omega, S/T and weights differ in length".into()));
+        return Err(FitError::Input(
+            "omega, S/T and weights differ in length".into(),
+        ));
     }
     if omega.len() < k {
         return Err(FitError::TooFewPoints { n: omega.len(), k });
     }
     let param = opts.parametrisation(start);
-    let problem = LawProblem { omega, y, sqrt_w, param };
+    let problem = LawProblem {
+        omega,
+        y,
+        sqrt_w,
+        param,
+    };
     let q0 = param.to_internal(start.to_array());
-    let ls = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"))
-        .rho(0.5)
-        .expect("valid contraction factor");
-    let solver = GaussNewtonLS::new(ls).with_tolerance(opts.tol).map_err(|e| FitError::Solver(e.to_string()))?;
+    let ls =
+        BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"))
+            .rho(0.5)
+            .expect("valid contraction factor");
+    let solver = GaussNewtonLS::new(ls)
+        .with_tolerance(opts.tol)
+        .map_err(|e| FitError::Solver(e.to_string()))?;
     let res = Executor::new(problem.clone(), solver)
         .configure(|s| s.param(q0).max_iters(opts.max_iters))
         .ctrlc(false)
@@ -167,17 +196,27 @@ pub fn solve(omega: &[f64], y: &[f64], sqrt_w: &[f64], opts: &FitOptions, start:
         .run()
         .map_err(|e| FitError::Solver(e.to_string()))?;
     let state = res.state();
-    let q = state.get_best_param().ok_or_else(|| FitError::Solver("no parameter returned".into()))?;
+    let q = state
+        .get_best_param()
+        .ok_or_else(|| FitError::Solver("no parameter returned".into()))?;
     let (p, _) = param.to_params(q);
     let r = problem.residuals(p);
     let rss = r.norm_squared();
     let (converged, termination) = match state.get_termination_status() {
         TerminationStatus::Terminated(TerminationReason::SolverConverged) => (true, "converged"),
-        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => (false, "maximum iterations reached"),
+        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => {
+            (false, "maximum iterations reached")
+        }
         TerminationStatus::Terminated(_) => (false, "terminated"),
         TerminationStatus::NotTerminated => (false, "not terminated"),
     };
-    Ok(Solution { params: ArctanLaw::from_array(p), rss, converged: converged && rss.is_finite(), iterations: state.get_iter(), termination })
+    Ok(Solution {
+        params: ArctanLaw::from_array(p),
+        rss,
+        converged: converged && rss.is_finite(),
+        iterations: state.get_iter(),
+        termination,
+    })
 }
 
 /// Whether a parameter set has run off to the edge: |b| or |c| beyond [`EDGE_B`] (the arctan is a
@@ -202,7 +241,10 @@ pub fn sqrt_weights(set: &EchelonSet, law: &ArctanLaw) -> Result<Vec<f64>, FitEr
         .enumerate()
         .map(|(i, r)| {
             if r.s_over_t_sd.is_none() && r.omega_sd.is_none() {
-                return Err(FitError::MissingSd { index: i, id: r.id.clone() });
+                return Err(FitError::MissingSd {
+                    index: i,
+                    id: r.id.clone(),
+                });
             }
             let sy = r.s_over_t_sd.unwrap_or(0.0);
             let sx = r.omega_sd.unwrap_or(0.0) * law.slope(r.omega);
@@ -217,14 +259,29 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
     opts.validate()?;
     let omega = set.omegas();
     let y = set.ratios();
-    if let Some(i) = omega.iter().zip(&y).position(|(w, r)| !w.is_finite() || !r.is_finite()) {
-        return Err(FitError::Input(format!("record {i} has a non-finite value")));
+    if let Some(i) = omega
+        .iter()
+        .zip(&y)
+        .position(|(w, r)| !w.is_finite() || !r.is_finite())
+    {
+        return Err(FitError::Input(format!(
+            "record {i} has a non-finite value"
+        )));
     }
-    let sqrt_w = if opts.weighted { sqrt_weights(set, &opts.start)? } else { Vec::new() };
+    let sqrt_w = if opts.weighted {
+        sqrt_weights(set, &opts.start)?
+    } else {
+        Vec::new()
+    };
     let sol = solve(&omega, &y, &sqrt_w, opts, opts.start)?;
     let n = omega.len();
     let k = opts.free.iter().filter(|&&f| f).count();
-    let problem = LawProblem { omega: &omega, y: &y, sqrt_w: &sqrt_w, param: opts.parametrisation(sol.params) };
+    let problem = LawProblem {
+        omega: &omega,
+        y: &y,
+        sqrt_w: &sqrt_w,
+        param: opts.parametrisation(sol.params),
+    };
     let j = problem.jacobian_params(sol.params.to_array());
     let dof = n.saturating_sub(k);
     let mut se = [None; 4];
@@ -240,7 +297,11 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
     let mean = y.iter().sum::<f64>() / n as f64;
     let tss: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
     let law = sol.params;
-    let rss_plain: f64 = omega.iter().zip(&y).map(|(w, v)| (law.eval(*w) - v).powi(2)).sum();
+    let rss_plain: f64 = omega
+        .iter()
+        .zip(&y)
+        .map(|(w, v)| (law.eval(*w) - v).powi(2))
+        .sum();
     let mut warnings = Vec::new();
     if !sol.converged {
         warnings.push(format!("the solver did not converge ({})", sol.termination));
@@ -280,7 +341,11 @@ mod tests {
     use crate::dataset::parse_csv;
 
     fn table2() -> EchelonSet {
-        parse_csv(include_bytes!("../../datasets/dem_donze2021_table2.csv"), "table2").unwrap()
+        parse_csv(
+            include_bytes!("../../datasets/dem_donze2021_table2.csv"),
+            "table2",
+        )
+        .unwrap()
     }
 
     #[test]
@@ -291,17 +356,35 @@ mod tests {
         assert!(f.converged, "{f:?}");
         assert!((f.rss - 0.632004).abs() < 1e-5, "rss {}", f.rss);
         let p = f.params;
-        assert!((p.a - 0.4909).abs() < 2e-3 && (p.b - 9.595).abs() < 2e-2, "{p:?}");
-        assert!((p.c - 4.802).abs() < 1e-2 && (p.d - 2.260).abs() < 2e-3, "{p:?}");
+        assert!(
+            (p.a - 0.4909).abs() < 2e-3 && (p.b - 9.595).abs() < 2e-2,
+            "{p:?}"
+        );
+        assert!(
+            (p.c - 4.802).abs() < 1e-2 && (p.d - 2.260).abs() < 2e-3,
+            "{p:?}"
+        );
         assert!(f.stderr.a.is_some());
     }
 
     #[test]
     fn recovers_exact_synthetic_parameters() {
-        let truth = ArctanLaw { a: 1.0, b: 3.0, c: 1.2, d: 1.5 };
+        let truth = ArctanLaw {
+            a: 1.0,
+            b: 3.0,
+            c: 1.2,
+            d: 1.5,
+        };
         let omega: Vec<f64> = (1..40).map(|i| (i as f64 * 2.0).to_radians()).collect();
         let y: Vec<f64> = omega.iter().map(|w| truth.eval(*w)).collect();
-        let s = solve(&omega, &y, &[], &FitOptions::default(), ArctanLaw::PUBLISHED).unwrap();
+        let s = solve(
+            &omega,
+            &y,
+            &[],
+            &FitOptions::default(),
+            ArctanLaw::PUBLISHED,
+        )
+        .unwrap();
         assert!(s.converged);
         for (a, b) in s.params.to_array().iter().zip(truth.to_array()) {
             assert!((a - b).abs() < 1e-6, "{:?}", s.params);
@@ -310,26 +393,54 @@ mod tests {
 
     #[test]
     fn fixed_and_bounded_parameters_are_respected() {
-        let opts = FitOptions { free: [true, true, true, false], ..Default::default() };
+        let opts = FitOptions {
+            free: [true, true, true, false],
+            ..Default::default()
+        };
         let f = fit_set(&table2(), &opts).unwrap();
         assert_eq!(f.params.d, std::f64::consts::FRAC_PI_2);
         assert!(f.stderr.d.is_none());
-        let opts = FitOptions { bounds: [None, Some((0.5, 5.0)), None, None], ..Default::default() };
+        let opts = FitOptions {
+            bounds: [None, Some((0.5, 5.0)), None, None],
+            ..Default::default()
+        };
         let f = fit_set(&table2(), &opts).unwrap();
         assert!(f.params.b > 0.5 && f.params.b <= 5.0, "{:?}", f.params);
         // The unbounded optimum (b ≈ 9.6) is outside, so the bounded fit sits at the edge.
         assert!(at_edge(&f.params, &opts), "{:?} rss {}", f.params, f.rss);
-        let bad = FitOptions { bounds: [None, Some((3.0, 5.0)), None, None], ..Default::default() };
-        assert!(matches!(fit_set(&table2(), &bad), Err(FitError::BadBound { name: "b", .. })));
+        let bad = FitOptions {
+            bounds: [None, Some((3.0, 5.0)), None, None],
+            ..Default::default()
+        };
+        assert!(matches!(
+            fit_set(&table2(), &bad),
+            Err(FitError::BadBound { name: "b", .. })
+        ));
     }
 
     #[test]
     fn rejects_degenerate_requests() {
-        let o = FitOptions { free: [false; 4], ..Default::default() };
+        let o = FitOptions {
+            free: [false; 4],
+            ..Default::default()
+        };
         assert_eq!(fit_set(&table2(), &o).unwrap_err(), FitError::NothingFree);
-        let e = solve(&[0.1, 0.2], &[1.0, 2.0], &[], &FitOptions::default(), ArctanLaw::PUBLISHED).unwrap_err();
+        let e = solve(
+            &[0.1, 0.2],
+            &[1.0, 2.0],
+            &[],
+            &FitOptions::default(),
+            ArctanLaw::PUBLISHED,
+        )
+        .unwrap_err();
         assert_eq!(e, FitError::TooFewPoints { n: 2, k: 4 });
-        let w = FitOptions { weighted: true, ..Default::default() };
-        assert!(matches!(fit_set(&table2(), &w), Err(FitError::MissingSd { index: 0, .. })));
+        let w = FitOptions {
+            weighted: true,
+            ..Default::default()
+        };
+        assert!(matches!(
+            fit_set(&table2(), &w),
+            Err(FitError::MissingSd { index: 0, .. })
+        ));
     }
 }

@@ -76,13 +76,20 @@ pub struct LawProblem<'a> {
 impl LawProblem<'_> {
     #[inline]
     fn w(&self, i: usize) -> f64 {
-        if self.sqrt_w.is_empty() { 1.0 } else { self.sqrt_w[i] }
+        if self.sqrt_w.is_empty() {
+            1.0
+        } else {
+            self.sqrt_w[i]
+        }
     }
 
     /// Residual vector at full parameters `p`.
     pub fn residuals(&self, p: [f64; 4]) -> DVector<f64> {
         let law = ArctanLaw::from_array(p);
-        DVector::from_iterator(self.omega.len(), (0..self.omega.len()).map(|i| self.w(i) * (law.eval(self.omega[i]) - self.y[i])))
+        DVector::from_iterator(
+            self.omega.len(),
+            (0..self.omega.len()).map(|i| self.w(i) * (law.eval(self.omega[i]) - self.y[i])),
+        )
     }
 
     /// Jacobian of the residuals with respect to the free full parameters (no transform), n × k.
@@ -104,7 +111,10 @@ fn check_finite(p: &[f64; 4]) -> Result<(), Error> {
     if p.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(argmin::core::ArgminError::InvalidParameter { text: format!("parameters became non-finite: {p:?}") }.into())
+        Err(argmin::core::ArgminError::InvalidParameter {
+            text: format!("parameters became non-finite: {p:?}"),
+        }
+        .into())
     }
 }
 

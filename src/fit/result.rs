@@ -21,7 +21,12 @@ pub struct PerParam<T> {
 impl<T: Copy> PerParam<T> {
     /// From `[a, b, c, d]`.
     pub fn from_array(v: [T; 4]) -> Self {
-        Self { a: v[0], b: v[1], c: v[2], d: v[3] }
+        Self {
+            a: v[0],
+            b: v[1],
+            c: v[2],
+            d: v[3],
+        }
     }
     /// As `[a, b, c, d]`.
     pub fn to_array(&self) -> [T; 4] {
@@ -141,7 +146,13 @@ impl FitResult {
     pub fn ensemble(&self) -> Vec<ArctanLaw> {
         self.bootstrap
             .as_ref()
-            .map(|b| b.samples.iter().filter(|r| r.converged).map(|r| r.params).collect())
+            .map(|b| {
+                b.samples
+                    .iter()
+                    .filter(|r| r.converged)
+                    .map(|r| r.params)
+                    .collect()
+            })
             .unwrap_or_default()
     }
 }

@@ -25,7 +25,12 @@ pub fn fig8_svg(set: &EchelonSet, fit: &FitResult, title: &str) -> Result<String
     Ok(buf)
 }
 
-fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str) -> Result<(), Box<dyn std::error::Error + 'a>> {
+fn draw<'a>(
+    buf: &'a mut String,
+    set: &EchelonSet,
+    fit: &FitResult,
+    title: &str,
+) -> Result<(), Box<dyn std::error::Error + 'a>> {
     let root = SVGBackend::with_string(buf, (900, 620)).into_drawing_area();
     root.fill(&WHITE)?;
     let x_max = 60.0;
@@ -49,30 +54,62 @@ fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str)
 
     let red = RGBColor(200, 20, 20);
     if let Some(b) = &fit.bootstrap {
-        let band: Vec<_> = b.band.iter().filter(|p| p.omega_deg <= x_max && p.lo.is_finite()).collect();
+        let band: Vec<_> = b
+            .band
+            .iter()
+            .filter(|p| p.omega_deg <= x_max && p.lo.is_finite())
+            .collect();
         let clip = |v: f64| v.clamp(-0.5, y_max + 0.5);
-        let mut pred: Vec<(f64, f64)> = band.iter().map(|p| (p.omega_deg, clip(p.pred_hi))).collect();
+        let mut pred: Vec<(f64, f64)> = band
+            .iter()
+            .map(|p| (p.omega_deg, clip(p.pred_hi)))
+            .collect();
         pred.extend(band.iter().rev().map(|p| (p.omega_deg, clip(p.pred_lo))));
         chart
-            .draw_series(std::iter::once(Polygon::new(pred, RGBColor(250, 200, 200).mix(0.35).filled())))?
+            .draw_series(std::iter::once(Polygon::new(
+                pred,
+                RGBColor(250, 200, 200).mix(0.35).filled(),
+            )))?
             .label("95 % prediction band (bootstrap + residuals)")
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(250, 200, 200).mix(0.5).filled()));
+            .legend(|(x, y)| {
+                Rectangle::new(
+                    [(x, y - 5), (x + 20, y + 5)],
+                    RGBColor(250, 200, 200).mix(0.5).filled(),
+                )
+            });
         let mut curve: Vec<(f64, f64)> = band.iter().map(|p| (p.omega_deg, clip(p.hi))).collect();
         curve.extend(band.iter().rev().map(|p| (p.omega_deg, clip(p.lo))));
         chart
             .draw_series(std::iter::once(Polygon::new(curve, red.mix(0.3).filled())))?
-            .label(format!("95 % curve band ({} replicates, {} failed)", b.replicates, b.failed))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], red.mix(0.4).filled()));
+            .label(format!(
+                "95 % curve band ({} replicates, {} failed)",
+                b.replicates, b.failed
+            ))
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 20, y + 5)], red.mix(0.4).filled())
+            });
     }
-    let line = |law: ArctanLaw| (0..=600).map(move |i| i as f64 * x_max / 600.0).map(move |d| (d, law.eval(d.to_radians())));
+    let line = |law: ArctanLaw| {
+        (0..=600)
+            .map(move |i| i as f64 * x_max / 600.0)
+            .map(move |d| (d, law.eval(d.to_radians())))
+    };
     chart
-        .draw_series(DashedLineSeries::new(line(ArctanLaw::PUBLISHED), 8, 5, BLACK.stroke_width(2)))?
+        .draw_series(DashedLineSeries::new(
+            line(ArctanLaw::PUBLISHED),
+            8,
+            5,
+            BLACK.stroke_width(2),
+        ))?
         .label("Equation 8, published (1.2, 2.5, 1, π/2)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     let p = fit.params;
     chart
         .draw_series(LineSeries::new(line(p), red.stroke_width(2)))?
-        .label(format!("refit a={:.3} b={:.3} c={:.3} d={:.3}", p.a, p.b, p.c, p.d))
+        .label(format!(
+            "refit a={:.3} b={:.3} c={:.3} d={:.3}",
+            p.a, p.b, p.c, p.d
+        ))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
 
     let mut materials: Vec<Material> = set.records.iter().map(|r| r.material).collect();
@@ -101,8 +138,12 @@ fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str)
             Material::Sand => points!(m, |c| Cross::new((0, 0), S, c.stroke_width(2))),
             Material::Walnut => points!(m, |c| Circle::new((0, 0), S, c.stroke_width(2))),
             Material::Gypsum => points!(m, |c| Rectangle::new([(-S, -S), (S, S)], c.filled())),
-            Material::Plexiglas => points!(m, |c| Rectangle::new([(-S, -S), (S, S)], c.stroke_width(2))),
-            Material::Other => points!(m, |c| TriangleMarker::new((0, 0), S + 1, c.stroke_width(2))),
+            Material::Plexiglas => {
+                points!(m, |c| Rectangle::new([(-S, -S), (S, S)], c.stroke_width(2)))
+            }
+            Material::Other => {
+                points!(m, |c| TriangleMarker::new((0, 0), S + 1, c.stroke_width(2)))
+            }
         }
     }
     chart
@@ -120,4 +161,3 @@ fn draw<'a>(buf: &'a mut String, set: &EchelonSet, fit: &FitResult, title: &str)
     root.present()?;
     Ok(())
 }
-

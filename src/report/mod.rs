@@ -17,6 +17,9 @@ pub struct PlotError {
 impl PlotError {
     /// Wrap any displayable backend error.
     pub fn new(figure: &'static str, e: impl std::fmt::Display) -> Self {
-        Self { figure, message: e.to_string() }
+        Self {
+            figure,
+            message: e.to_string(),
+        }
     }
 }

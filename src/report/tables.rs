@@ -5,13 +5,28 @@ use crate::fit::{Bootstrap, FitResult};
 use crate::law::{ArctanLaw, PARAM_NAMES};
 
 fn num(v: f64) -> String {
-    if v.is_finite() { format!("{v}") } else { String::new() }
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
 }
 
 /// One row per bootstrap replicate: `replicate,a,b,c,d,rss,converged,at_edge,iterations`.
 pub fn bootstrap_csv(b: &Bootstrap) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["replicate", "a", "b", "c", "d", "rss", "converged", "at_edge", "iterations"]).expect("in-memory");
+    w.write_record([
+        "replicate",
+        "a",
+        "b",
+        "c",
+        "d",
+        "rss",
+        "converged",
+        "at_edge",
+        "iterations",
+    ])
+    .expect("in-memory");
     for r in &b.samples {
         let p = r.params.to_array();
         w.write_record([
@@ -40,7 +55,11 @@ pub struct NamedFit<'a> {
 
 /// Residual sum of squares [1] and RMSE [1] of a law on a dataset (unweighted).
 pub fn rss_of(law: &ArctanLaw, set: &EchelonSet) -> (f64, f64) {
-    let rss: f64 = set.records.iter().map(|r| (law.eval(r.omega) - r.s_over_t).powi(2)).sum();
+    let rss: f64 = set
+        .records
+        .iter()
+        .map(|r| (law.eval(r.omega) - r.s_over_t).powi(2))
+        .sum();
     (rss, (rss / set.len().max(1) as f64).sqrt())
 }
 
@@ -49,8 +68,23 @@ pub fn rss_of(law: &ArctanLaw, set: &EchelonSet) -> (f64, f64) {
 pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
-        "fit", "parameter", "published", "estimate", "stderr", "ci95_lo", "ci95_hi", "free", "n_points", "rss", "rmse",
-        "r2", "converged", "iterations", "replicates", "failed", "at_edge",
+        "fit",
+        "parameter",
+        "published",
+        "estimate",
+        "stderr",
+        "ci95_lo",
+        "ci95_hi",
+        "free",
+        "n_points",
+        "rss",
+        "rmse",
+        "r2",
+        "converged",
+        "iterations",
+        "replicates",
+        "failed",
+        "at_edge",
     ])
     .expect("in-memory");
     let publ = ArctanLaw::PUBLISHED.to_array();
@@ -86,7 +120,13 @@ pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
             let (lo, hi, reps, failed, edge) = match &f.bootstrap {
                 Some(b) => {
                     let c = b.ci95.to_array()[k];
-                    (num(c[0]), num(c[1]), b.replicates.to_string(), b.failed.to_string(), b.at_edge.to_string())
+                    (
+                        num(c[0]),
+                        num(c[1]),
+                        b.replicates.to_string(),
+                        b.failed.to_string(),
+                        b.at_edge.to_string(),
+                    )
                 }
                 None => Default::default(),
             };
