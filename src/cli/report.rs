@@ -244,5 +244,12 @@ pub fn notes(set: &EchelonSet, main: &FitResult, fixed: &FitResult) -> String {
         "- Figure 8-b's laboratory points (clay, sand, walnut, gypsum) are not published as values; they are not shipped, \
          so this refit rests on the DEM points (plus any the user digitises into datasets/digitised/)."
     );
+    let _ = writeln!(
+        s,
+        "\n## Thickness\n\n`thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` use Equation 8 as published \
+         (they reproduce the paper's arithmetic and flag where its printed ranges do not follow from its inputs). \
+         `refit/` holds the same tables with the refit and its bootstrap ensemble: the band then carries the law's \
+         uncertainty too, and shows how little Table 2 (ω ≥ 24° only) says about small twist angles."
+    );
     s
 }
