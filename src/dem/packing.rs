@@ -22,14 +22,7 @@ pub struct Packing {
 impl Packing {
     /// Porosity of the packing within the box of its sphere surfaces, 1 − ΣV/V_box [-].
     pub fn porosity(&self) -> f64 {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for (p, r) in self.pos.iter().zip(&self.radius) {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a] - r);
-                hi[a] = hi[a].max(p[a] + r);
-            }
-        }
+        let (lo, hi) = super::particles::surface_bounds(&self.pos, &self.radius);
         let v_box = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
         1.0 - self.solid_volume() / v_box
     }

@@ -128,16 +128,22 @@ impl Particles {
 
     /// Bounding box of the sphere surfaces: (min corner, max corner) [m].
     pub fn surface_bounds(&self) -> (V3, V3) {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for (p, r) in self.pos.iter().zip(&self.radius) {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a] - r);
-                hi[a] = hi[a].max(p[a] + r);
-            }
-        }
-        (lo, hi)
+        surface_bounds(&self.pos, &self.radius)
     }
+}
+
+/// Bounding box of the surfaces of spheres at `pos` [m] with radii `radius` [m]:
+/// (min corner, max corner) [m].
+pub fn surface_bounds(pos: &[V3], radius: &[f64]) -> (V3, V3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for (p, r) in pos.iter().zip(radius) {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a] - r);
+            hi[a] = hi[a].max(p[a] + r);
+        }
+    }
+    (lo, hi)
 }
 
 /// The motion imposed on a group of particles. `None` leaves a degree of freedom free (integrated

@@ -572,14 +572,7 @@ mod tests {
             vec![],
         )
         .unwrap();
-        s.params.dt_s = 0.05 * s.dt_critical_s;
-        let mut rng = crate::rng::stream(seed, 1);
-        for k in 0..s.particles.len() {
-            for a in 0..3 {
-                s.particles.vel[k][a] = rng.random_range(-1e-3..1e-3);
-                s.particles.ang_vel[k][a] = rng.random_range(-1.0..1.0);
-            }
-        }
+        randomise(&mut s, seed);
         s
     }
 
@@ -608,14 +601,7 @@ mod tests {
             vec![],
         )
         .unwrap();
-        s.params.dt_s = 0.05 * s.dt_critical_s;
-        let mut rng = crate::rng::stream(seed, 1);
-        for k in 0..s.particles.len() {
-            for a in 0..3 {
-                s.particles.vel[k][a] = rng.random_range(-1e-3..1e-3);
-                s.particles.ang_vel[k][a] = rng.random_range(-1.0..1.0);
-            }
-        }
+        randomise(&mut s, seed);
         s
     }
 
@@ -657,6 +643,18 @@ mod tests {
                 p0[a],
                 p1[a]
             );
+        }
+    }
+
+    /// dt at 5 % of critical, and seeded random translational [m/s] and angular [rad/s] velocities.
+    fn randomise(s: &mut Sim, seed: u64) {
+        s.params.dt_s = 0.05 * s.dt_critical_s;
+        let mut rng = crate::rng::stream(seed, 1);
+        for k in 0..s.particles.len() {
+            for a in 0..3 {
+                s.particles.vel[k][a] = rng.random_range(-1e-3..1e-3);
+                s.particles.ang_vel[k][a] = rng.random_range(-1.0..1.0);
+            }
         }
     }
 }
