@@ -4,7 +4,8 @@
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use riedel::cli::sim::{SimConfig, build_sim, load_config, load_packing, run_config};
+use riedel::cli::sim::uniaxial::run_config;
+use riedel::cli::sim::{ExperimentConfig, SimConfig, build_sim, load_config, load_packing};
 use riedel::dem::experiment::uniaxial::{self, Loading, UniaxialSpec};
 use riedel::dem::packing::load_csv;
 use riedel::dem::{Material, Particles, Sim, SimParams, setup};
@@ -70,14 +71,15 @@ max_steps = 40000
 #[test]
 fn small_generated_compression_has_elastic_branch_peak_and_cracks() {
     let cfg = SimConfig::from_toml_str(SMALL).unwrap();
-    let pk = load_packing(&cfg, Path::new(".")).unwrap();
+    let pk = load_packing(&cfg, Path::new("."), None).unwrap();
+    let spec = uniaxial_spec(&cfg);
     let (sum, samples, cracks, _) =
-        run_config(&cfg, "small", pk, |_, _| ControlFlow::Continue(())).unwrap();
+        run_config(&cfg, &spec, "small", pk, |_, _| ControlFlow::Continue(())).unwrap();
     let r = &sum.result;
     assert!(
-        sum.particles > 150 && sum.particles < 600,
+        sum.stats.particles > 150 && sum.stats.particles < 600,
         "{} particles",
-        sum.particles
+        sum.stats.particles
     );
     assert_eq!(r.stop, uniaxial::StopReason::PostPeak, "{r:?}");
     assert!(
@@ -111,17 +113,24 @@ fn small_generated_compression_has_elastic_branch_peak_and_cracks() {
     assert!(samples.last().unwrap().stress_pa < 0.5 * r.peak_stress_pa);
 }
 
+fn uniaxial_spec(cfg: &SimConfig) -> UniaxialSpec {
+    match cfg.experiment {
+        ExperimentConfig::Uniaxial(u) => u,
+        other => panic!("not a uniaxial config: {other:?}"),
+    }
+}
+
 fn run_in_pool(threads: usize, steps: u64) -> (Sim, Vec<riedel::dem::CrackEvent>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut cfg = SimConfig::from_toml_str(SMALL).unwrap();
-        cfg.experiment.strain_rate_per_s = 20.0;
-        let pk = load_packing(&cfg, Path::new(".")).unwrap();
-        let mut sim = build_sim(&cfg, pk.0).unwrap();
-        let spec = cfg.experiment.uniaxial();
+        let cfg = SimConfig::from_toml_str(SMALL).unwrap();
+        let mut spec = uniaxial_spec(&cfg);
+        spec.strain_rate_per_s = 20.0;
+        let pk = load_packing(&cfg, Path::new("."), None).unwrap();
+        let mut sim = build_sim(&cfg, pk.packing).unwrap();
         uniaxial::prepare(&mut sim, &spec).unwrap();
         let mut cracks = Vec::new();
         sim.run(steps, &mut cracks).unwrap();
@@ -174,7 +183,7 @@ fn bad_configs_give_clear_errors() {
     // missing packing
     let e = err_of("[packing]\n[experiment]\nkind = \"uniaxial\"\nloading = \"tension\"\n");
     assert!(
-        e.contains("packing = empty must give `file` or `generate`"),
+        e.contains("packing = empty must give `file`, `generate` or `shear_box`"),
         "{e}"
     );
     // negative radius in a packing file
@@ -187,18 +196,18 @@ fn bad_configs_give_clear_errors() {
     )
     .unwrap();
     let cfg = load_config(&cfg_path).unwrap();
-    let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
+    let e = format!("{:#}", load_packing(&cfg, dir.path(), None).unwrap_err());
     assert!(
         e.ends_with("neg.csv row 3: radius_m = -0.002 must be > 0"),
         "{e}"
     );
     // empty packing
     std::fs::write(&f, "x_m,y_m,z_m,radius_m\n").unwrap();
-    let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
+    let e = format!("{:#}", load_packing(&cfg, dir.path(), None).unwrap_err());
     assert!(e.contains("is empty: it holds no sphere"), "{e}");
     // missing packing file
     std::fs::remove_file(&f).unwrap();
-    let e = format!("{:#}", load_packing(&cfg, dir.path()).unwrap_err());
+    let e = format!("{:#}", load_packing(&cfg, dir.path(), None).unwrap_err());
     assert!(
         e.contains("cannot read packing") && e.contains("neg.csv"),
         "{e}"
@@ -214,8 +223,8 @@ fn bad_configs_give_clear_errors() {
         "{SMALL}\n[time]\ndt_rule = \"fixed\"\ndt_s = 1e-5\n"
     ))
     .unwrap();
-    let pk = load_packing(&cfg, Path::new(".")).unwrap();
-    let e = build_sim(&cfg, pk.0).err().unwrap().to_string();
+    let pk = load_packing(&cfg, Path::new("."), None).unwrap();
+    let e = build_sim(&cfg, pk.packing).err().unwrap().to_string();
     assert!(
         e.starts_with("time step dt = 1.0000e-5 s exceeds the critical time step"),
         "{e}"

@@ -173,6 +173,17 @@ pub fn parse_groups_csv(text: &str, name: &str, n: usize) -> Result<Vec<u16>, De
     Ok(group)
 }
 
+/// The packing as CSV text `x_m,y_m,z_m,radius_m`, every value in Rust's shortest round-trip
+/// form (reading it back gives the same bits).
+pub fn to_csv(p: &Packing) -> String {
+    let mut s = String::with_capacity(80 * p.radius.len() + 32);
+    s.push_str("x_m,y_m,z_m,radius_m\n");
+    for (c, r) in p.pos.iter().zip(&p.radius) {
+        s.push_str(&format!("{},{},{},{}\n", c[0], c[1], c[2], r));
+    }
+    s
+}
+
 /// Settings of the packing generator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -200,7 +211,7 @@ fn default_porosity() -> f64 {
 }
 
 /// What the generator reached.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GenerateReport {
     /// Spheres [-].
     pub n_spheres: usize,
@@ -409,6 +420,15 @@ mod tests {
             e.to_string(),
             "short.csv row 1: 3 fields, expected 4 (x_m,y_m,z_m,radius_m)"
         );
+    }
+
+    #[test]
+    fn csv_round_trip_is_exact() {
+        let p = Packing {
+            pos: vec![[0.1, -2.0 / 3.0, 1e-7], [std::f64::consts::PI, 0.0, -5.5]],
+            radius: vec![0.123456789012345678, 1.0 / 3.0],
+        };
+        assert_eq!(parse_csv(&to_csv(&p), "rt.csv").unwrap(), p);
     }
 
     #[test]
