@@ -33,12 +33,14 @@ pub mod experiment;
 pub mod grid;
 pub mod integrate;
 pub mod math;
+pub mod measure;
 pub mod packing;
 pub mod params;
 pub mod particles;
 pub mod setup;
 pub mod step;
 pub mod vtk;
+pub mod yade;
 
 pub use bonds::Bond;
 pub use contacts::Contact;

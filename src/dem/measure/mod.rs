@@ -1,0 +1,685 @@
+//! The twist angle ω and the spacing S of en-echelon fractures, measured on a crack field.
+//!
+//! Pure functions on `&[CrackEvent]` (see `docs/dem.md`, "Measuring ω and S", for the algorithm
+//! and the reasons behind every default).
+//!
+//! # Geometry of the shear box
+//! ```text
+//! fault (notch) plane  x = 0, trace along y          z up, top surface z = top_z_m
+//! x < 0 moves +y, x > 0 moves −y                     (dextral seen from above)
+//! strike direction     (sin ω, cos ω) in (x, y)      ω signed, positive clockwise from +y
+//! ```
+//! For a dextral box, tension cracks (σ₁ at 45° in simple shear) and synthetic Riedels lie at
+//! positive ω; a sinistral box gives negative ω. Strikes are axes: ω ∈ (−90°, 90°].
+//!
+//! # Steps of [`measure`]
+//! ```text
+//! 1. select     z ≥ top_z − slab,  |x| ≤ band,  step ≤ max_step   (finite x, y only)
+//! 2. cluster    DBSCAN in (x, y), eps = link_m, min_points        (cell list, O(n))
+//! 3. fit        per cluster: centroid, 2×2 covariance, principal axis (closed form)
+//!               ω, length = extent along the axis, width = sd across, elongation = sd along / sd across
+//! 4. keep       n_cracks ≥ min_cracks, length ≥ min_length, elongation ≥ min_elongation
+//! 5. ω          mean ± sd (n − 1) over the kept fractures; counts of each sense
+//! 6. S          the "longer" fractures of the dominant sense (length ≥ longer_fraction·longest),
+//!               sorted by y at x = 0; successive differences: mean ± sd; S/T = S/thickness
+//! ```
+
+pub mod dbscan;
+
+use serde::{Deserialize, Serialize};
+
+use super::cracks::{CrackEvent, CrackKind};
+use super::error::{DemError, non_negative, positive};
+
+/// Default top-slab depth as a fraction of the layer thickness T [-].
+pub const DEFAULT_SLAB_FRACTION: f64 = 0.25;
+/// Default half-width of the band around the fault as a fraction of T [-].
+pub const DEFAULT_BAND_FRACTION: f64 = 1.5;
+/// Default link distance in median crack sizes ½(Ra + Rb) [-] (≈ mean radii).
+pub const DEFAULT_LINK_FACTOR: f64 = 2.0;
+/// Default minimum fracture length as a fraction of T [-].
+pub const DEFAULT_MIN_LENGTH_FRACTION: f64 = 0.5;
+/// Below this |ω| a fracture is taken as parallel to the fault: its crossing of x = 0 is not
+/// defined and it takes no part in the spacing [deg].
+pub const MIN_CROSSING_DEG: f64 = 5.0;
+
+/// The layer whose surface is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Layer {
+    /// Height of the layer's top surface [m].
+    pub top_z_m: f64,
+    /// Thickness T of the brittle layer [m].
+    pub thickness_m: f64,
+}
+
+impl Layer {
+    /// Check both fields; the error names the field and its value.
+    pub fn validate(&self) -> Result<(), DemError> {
+        if !self.top_z_m.is_finite() {
+            return Err(DemError::invalid(
+                "layer.top_z_m",
+                self.top_z_m,
+                "must be finite",
+            ));
+        }
+        positive("layer.thickness_m", self.thickness_m)
+    }
+}
+
+/// Settings of [`measure`]: the `[measure]` table of a config. Every field has a default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeasureOptions {
+    /// Depth of the top slab below the surface: cracks with z ≥ top_z − slab are used [m].
+    /// Default `None` = 0.25·T.
+    pub slab_m: Option<f64>,
+    /// Half-width of the band around the fault: cracks with |x| ≤ band are used [m]
+    /// (`inf` keeps the whole box). Default `None` = 1.5·T.
+    pub band_m: Option<f64>,
+    /// Only cracks that broke at or before this step [-]. Default `None` = all.
+    pub max_step: Option<u64>,
+    /// DBSCAN link distance eps [m]. Default `None` = 2 × the median crack size ½(Ra + Rb) of
+    /// the selected cracks (≈ 2 mean radii, one particle diameter).
+    pub link_m: Option<f64>,
+    /// DBSCAN core threshold: neighbours within eps, the crack itself included [-]. Default 4.
+    pub min_points: usize,
+    /// A fracture holds at least this many cracks [-] (≥ 2). Default 10.
+    pub min_cracks: usize,
+    /// A fracture is at least this long (extent along its axis) [m]. Default `None` = 0.5·T.
+    pub min_length_m: Option<f64>,
+    /// A fracture's sd along its axis over its sd across it [-]: blobs are not fractures
+    /// (a disc gives 1, a uniform segment of length l and width w gives l/(√12·w)). Default 3.
+    pub min_elongation: f64,
+    /// The spacing is measured between the "longer" fractures: those of length ≥ this fraction
+    /// of the longest one of the same sense [-], in [0, 1]. Default 0.5.
+    pub longer_fraction: f64,
+}
+
+impl Default for MeasureOptions {
+    fn default() -> Self {
+        MeasureOptions {
+            slab_m: None,
+            band_m: None,
+            max_step: None,
+            link_m: None,
+            min_points: 4,
+            min_cracks: 10,
+            min_length_m: None,
+            min_elongation: 3.0,
+            longer_fraction: 0.5,
+        }
+    }
+}
+
+impl MeasureOptions {
+    /// Check every field; the error names the field (as in the `[measure]` table) and its value.
+    pub fn validate(&self) -> Result<(), DemError> {
+        if let Some(v) = self.slab_m {
+            positive("measure.slab_m", v)?;
+        }
+        if let Some(v) = self.band_m {
+            if v.is_nan() || v <= 0.0 {
+                return Err(DemError::invalid(
+                    "measure.band_m",
+                    v,
+                    "must be > 0 (inf allowed)",
+                ));
+            }
+        }
+        if let Some(v) = self.link_m {
+            positive("measure.link_m", v)?;
+        }
+        if let Some(v) = self.min_length_m {
+            non_negative("measure.min_length_m", v)?;
+        }
+        if self.min_points < 1 {
+            return Err(DemError::invalid(
+                "measure.min_points",
+                self.min_points,
+                "must be >= 1",
+            ));
+        }
+        if self.min_cracks < 2 {
+            return Err(DemError::invalid(
+                "measure.min_cracks",
+                self.min_cracks,
+                "must be >= 2",
+            ));
+        }
+        non_negative("measure.min_elongation", self.min_elongation)?;
+        if !(self.longer_fraction.is_finite() && (0.0..=1.0).contains(&self.longer_fraction)) {
+            return Err(DemError::invalid(
+                "measure.longer_fraction",
+                self.longer_fraction,
+                "must be in [0, 1]",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The slab depth for `layer` [m].
+    pub fn slab_for(&self, layer: &Layer) -> f64 {
+        self.slab_m
+            .unwrap_or(DEFAULT_SLAB_FRACTION * layer.thickness_m)
+    }
+
+    /// The band half-width for `layer` [m].
+    pub fn band_for(&self, layer: &Layer) -> f64 {
+        self.band_m
+            .unwrap_or(DEFAULT_BAND_FRACTION * layer.thickness_m)
+    }
+
+    /// The minimum fracture length for `layer` [m].
+    pub fn min_length_for(&self, layer: &Layer) -> f64 {
+        self.min_length_m
+            .unwrap_or(DEFAULT_MIN_LENGTH_FRACTION * layer.thickness_m)
+    }
+}
+
+/// One fitted fracture (a DBSCAN cluster with its principal axis).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Fracture {
+    /// Cluster id in the DBSCAN labelling [-].
+    pub cluster: u32,
+    /// Number of cracks in the cluster [-].
+    pub n_cracks: usize,
+    /// Of which tensile (mode I) [-].
+    pub n_tensile: usize,
+    /// Centroid x [m].
+    pub centroid_x_m: f64,
+    /// Centroid y [m].
+    pub centroid_y_m: f64,
+    /// Strike angle to +y, positive clockwise from above, in (−90, 90] [deg].
+    pub omega_deg: f64,
+    /// Extent along the principal axis (max − min of the projections) [m].
+    pub length_m: f64,
+    /// Standard deviation across the principal axis [m].
+    pub width_m: f64,
+    /// sd along the axis over sd across it [-] (`f64::MAX` when the cracks are collinear).
+    pub elongation: f64,
+    /// y where the fracture's line crosses the fault trace x = 0 [m]; `None` when
+    /// |ω| < [`MIN_CROSSING_DEG`].
+    pub y_at_fault_m: Option<f64>,
+    /// One end of the fitted segment (smallest projection), x [m].
+    pub x0_m: f64,
+    /// One end of the fitted segment, y [m].
+    pub y0_m: f64,
+    /// The other end of the fitted segment (largest projection), x [m].
+    pub x1_m: f64,
+    /// The other end of the fitted segment, y [m].
+    pub y1_m: f64,
+    /// Passed the min_cracks / min_length / min_elongation criteria.
+    pub kept: bool,
+    /// Among the "longer" fractures of the dominant sense used for the spacing.
+    pub longer: bool,
+}
+
+/// Everything [`measure`] found. Values that cannot be computed are `None`, never NaN.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measurement {
+    /// Layer thickness T used for S/T and the defaults [m].
+    pub thickness_m: f64,
+    /// Top-slab depth used [m].
+    pub slab_m: f64,
+    /// Band half-width used [m].
+    pub band_m: f64,
+    /// Link distance used [m]; `None` when no crack was selected and none was given.
+    pub link_m: Option<f64>,
+    /// Minimum fracture length used [m].
+    pub min_length_m: f64,
+    /// Cracks given [-].
+    pub n_cracks_in: usize,
+    /// Cracks selected (slab, band, step) and clustered [-].
+    pub n_cracks_used: usize,
+    /// DBSCAN clusters [-].
+    pub n_clusters: usize,
+    /// Selected cracks left as noise by DBSCAN [-].
+    pub n_noise: usize,
+    /// Fractures kept [-].
+    pub n_fractures: usize,
+    /// Kept fractures with ω > 0 (dextral sense in this box) [-].
+    pub n_positive: usize,
+    /// Kept fractures with ω < 0 [-].
+    pub n_negative: usize,
+    /// Signed mean ω over the kept fractures [deg]; `None` without a fracture.
+    pub omega_mean_deg: Option<f64>,
+    /// Sample standard deviation (n − 1) of ω [deg]; `None` with fewer than 2 fractures.
+    pub omega_sd_deg: Option<f64>,
+    /// Longer fractures of the dominant sense, those that define the spacing [-].
+    pub n_longer: usize,
+    /// Mean spacing along y between successive longer fractures [m]; `None` with < 2.
+    pub spacing_mean_m: Option<f64>,
+    /// Sample standard deviation of the spacings [m]; `None` with fewer than 2 spacings.
+    pub spacing_sd_m: Option<f64>,
+    /// Number of spacings (successive differences) [-].
+    pub n_spacings: usize,
+    /// Mean S/T [-].
+    pub s_over_t_mean: Option<f64>,
+    /// Standard deviation of S/T [-].
+    pub s_over_t_sd: Option<f64>,
+    /// Every cluster with at least 2 cracks, fitted, kept or not, in cluster order.
+    pub fractures: Vec<Fracture>,
+}
+
+impl Measurement {
+    /// The kept fractures.
+    pub fn kept(&self) -> impl Iterator<Item = &Fracture> {
+        self.fractures.iter().filter(|f| f.kept)
+    }
+}
+
+/// Whether a crack is in the measured region (top slab, band, step limit, finite x and y).
+pub fn selected(c: &CrackEvent, layer: &Layer, opts: &MeasureOptions) -> bool {
+    c.x_m.is_finite()
+        && c.y_m.is_finite()
+        && c.z_m >= layer.top_z_m - opts.slab_for(layer)
+        && c.x_m.abs() <= opts.band_for(layer)
+        && opts.max_step.is_none_or(|s| c.step <= s)
+}
+
+/// Measure ω and S on `cracks` (see the module doc for the steps).
+///
+/// Errors only on invalid options or layer; an empty or sparse field gives `None` values.
+pub fn measure(
+    cracks: &[CrackEvent],
+    layer: &Layer,
+    opts: &MeasureOptions,
+) -> Result<Measurement, DemError> {
+    layer.validate()?;
+    opts.validate()?;
+    let used: Vec<&CrackEvent> = cracks.iter().filter(|c| selected(c, layer, opts)).collect();
+    let link_m = opts.link_m.or_else(|| {
+        median(
+            used.iter()
+                .map(|c| c.size_m)
+                .filter(|s| s.is_finite() && *s > 0.0),
+        )
+        .map(|m| DEFAULT_LINK_FACTOR * m)
+    });
+    let points: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
+    let clusters = match link_m {
+        Some(eps) if !points.is_empty() => dbscan::dbscan(&points, eps, opts.min_points),
+        _ => dbscan::Clusters {
+            labels: vec![None; points.len()],
+            n_clusters: 0,
+        },
+    };
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); clusters.n_clusters];
+    for (i, l) in clusters.labels.iter().enumerate() {
+        if let Some(l) = l {
+            members[*l as usize].push(i);
+        }
+    }
+    let min_length = opts.min_length_for(layer);
+    let mut fractures: Vec<Fracture> = members
+        .iter()
+        .enumerate()
+        .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used))
+        .map(|mut f| {
+            f.kept = f.n_cracks >= opts.min_cracks
+                && f.length_m >= min_length
+                && f.elongation >= opts.min_elongation;
+            f
+        })
+        .collect();
+
+    let omegas: Vec<f64> = fractures
+        .iter()
+        .filter(|f| f.kept)
+        .map(|f| f.omega_deg)
+        .collect();
+    let n_positive = omegas.iter().filter(|&&w| w > 0.0).count();
+    let n_negative = omegas.iter().filter(|&&w| w < 0.0).count();
+    let (omega_mean_deg, omega_sd_deg) = mean_sd(&omegas);
+
+    // The dominant sense: the majority, a tie broken by the sign of the mean.
+    let sense = match n_positive.cmp(&n_negative) {
+        std::cmp::Ordering::Greater => 1.0,
+        std::cmp::Ordering::Less => -1.0,
+        std::cmp::Ordering::Equal => {
+            omega_mean_deg.map_or(1.0, |m| if m < 0.0 { -1.0 } else { 1.0 })
+        }
+    };
+    let same_sense = |f: &Fracture| f.kept && f.omega_deg * sense > 0.0 && f.y_at_fault_m.is_some();
+    let longest = fractures
+        .iter()
+        .filter(|f| same_sense(f))
+        .map(|f| f.length_m)
+        .fold(0.0, f64::max);
+    for f in fractures.iter_mut() {
+        f.longer = same_sense(f) && f.length_m >= opts.longer_fraction * longest;
+    }
+    let mut ys: Vec<f64> = fractures
+        .iter()
+        .filter(|f| f.longer)
+        .filter_map(|f| f.y_at_fault_m)
+        .collect();
+    ys.sort_by(f64::total_cmp);
+    let spacings: Vec<f64> = ys.windows(2).map(|w| w[1] - w[0]).collect();
+    let (spacing_mean_m, spacing_sd_m) = mean_sd(&spacings);
+    let t = layer.thickness_m;
+    Ok(Measurement {
+        thickness_m: t,
+        slab_m: opts.slab_for(layer),
+        band_m: opts.band_for(layer),
+        link_m,
+        min_length_m: min_length,
+        n_cracks_in: cracks.len(),
+        n_cracks_used: used.len(),
+        n_clusters: clusters.n_clusters,
+        n_noise: clusters.labels.iter().filter(|l| l.is_none()).count(),
+        n_fractures: omegas.len(),
+        n_positive,
+        n_negative,
+        omega_mean_deg,
+        omega_sd_deg,
+        n_longer: ys.len(),
+        spacing_mean_m,
+        spacing_sd_m,
+        n_spacings: spacings.len(),
+        s_over_t_mean: spacing_mean_m.map(|s| s / t),
+        s_over_t_sd: spacing_sd_m.map(|s| s / t),
+        fractures,
+    })
+}
+
+/// PCA line of one cluster; `None` for fewer than 2 cracks.
+fn fit_line(
+    id: u32,
+    idx: &[usize],
+    points: &[[f64; 2]],
+    cracks: &[&CrackEvent],
+) -> Option<Fracture> {
+    let n = idx.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let (mut cx, mut cy) = (0.0, 0.0);
+    for &i in idx {
+        cx += points[i][0];
+        cy += points[i][1];
+    }
+    cx /= nf;
+    cy /= nf;
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for &i in idx {
+        let dx = points[i][0] - cx;
+        let dy = points[i][1] - cy;
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    sxx /= nf;
+    syy /= nf;
+    sxy /= nf;
+    // Principal axis of [[sxx, sxy], [sxy, syy]] at angle θ from +x.
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (ux, uy) = (theta.cos(), theta.sin());
+    let half_tr = 0.5 * (sxx + syy);
+    let disc = (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+    let sd_along = (half_tr + disc).max(0.0).sqrt();
+    let width = (half_tr - disc).max(0.0).sqrt();
+    let elongation = if width > 0.0 {
+        sd_along / width
+    } else {
+        f64::MAX
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &i in idx {
+        let s = (points[i][0] - cx) * ux + (points[i][1] - cy) * uy;
+        lo = lo.min(s);
+        hi = hi.max(s);
+    }
+    let omega = fold_axis(ux.atan2(uy));
+    let y_at_fault_m =
+        (omega.abs() >= MIN_CROSSING_DEG.to_radians()).then(|| cy - cx * omega.cos() / omega.sin());
+    Some(Fracture {
+        cluster: id,
+        n_cracks: n,
+        n_tensile: idx
+            .iter()
+            .filter(|&&i| cracks[i].kind == CrackKind::Tensile)
+            .count(),
+        centroid_x_m: cx,
+        centroid_y_m: cy,
+        omega_deg: omega.to_degrees(),
+        length_m: hi - lo,
+        width_m: width,
+        elongation,
+        y_at_fault_m,
+        x0_m: cx + lo * ux,
+        y0_m: cy + lo * uy,
+        x1_m: cx + hi * ux,
+        y1_m: cy + hi * uy,
+        kept: false,
+        longer: false,
+    })
+}
+
+/// An axis angle folded into (−π/2, π/2] [rad].
+fn fold_axis(a: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let mut a = a;
+    while a > FRAC_PI_2 {
+        a -= PI;
+    }
+    while a <= -FRAC_PI_2 {
+        a += PI;
+    }
+    a
+}
+
+/// Mean (≥ 1 value) and sample standard deviation (≥ 2 values).
+fn mean_sd(v: &[f64]) -> (Option<f64>, Option<f64>) {
+    if v.is_empty() {
+        return (None, None);
+    }
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let sd =
+        (v.len() >= 2).then(|| (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
+    (Some(m), sd)
+}
+
+/// Median of finite values; `None` when empty.
+fn median(it: impl Iterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = it.collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+/// One setting of [`measure_stability`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StabilityRow {
+    /// Link distance in median crack sizes [-].
+    pub link_factor: f64,
+    /// The measurement at that link distance.
+    pub measurement: Measurement,
+}
+
+/// How much ω and S move when the link distance changes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stability {
+    /// One row per link factor, in the order given.
+    pub rows: Vec<StabilityRow>,
+    /// (max − min)/|mean| of ω over the settings [-]; `None` when a setting has no ω.
+    pub omega_rel_spread: Option<f64>,
+    /// (max − min)/|mean| of S over the settings [-]; `None` when a setting has no S.
+    pub spacing_rel_spread: Option<f64>,
+    /// max − min of the number of kept fractures over the settings [-].
+    pub n_fractures_range: usize,
+}
+
+impl Stability {
+    /// Both spreads are defined and ≤ `rel_tol` (e.g. 0.1 for 10 %).
+    pub fn is_stable(&self, rel_tol: f64) -> bool {
+        matches!(
+            (self.omega_rel_spread, self.spacing_rel_spread),
+            (Some(a), Some(b)) if a <= rel_tol && b <= rel_tol
+        )
+    }
+}
+
+/// Link factors of the stability check in MODEL-NOTES (1.5, 2 and 2.5 mean radii) [-].
+pub const DEFAULT_LINK_FACTORS: [f64; 3] = [1.5, 2.0, 2.5];
+
+/// Re-measure with the link distance set to each of `link_factors` × the median crack size of
+/// the selected cracks (whatever `base.link_m` says) and report the spread of ω and S.
+pub fn measure_stability(
+    cracks: &[CrackEvent],
+    layer: &Layer,
+    base: &MeasureOptions,
+    link_factors: &[f64],
+) -> Result<Stability, DemError> {
+    layer.validate()?;
+    base.validate()?;
+    if link_factors.is_empty() {
+        return Err(DemError::invalid(
+            "link_factors",
+            "[]",
+            "must hold at least one factor",
+        ));
+    }
+    for &f in link_factors {
+        positive("link_factors", f)?;
+    }
+    let size = median(
+        cracks
+            .iter()
+            .filter(|c| selected(c, layer, base))
+            .map(|c| c.size_m)
+            .filter(|s| s.is_finite() && *s > 0.0),
+    );
+    let rows = link_factors
+        .iter()
+        .map(|&f| {
+            let opts = MeasureOptions {
+                link_m: size.map(|s| f * s),
+                ..*base
+            };
+            // Without a selected crack no link can be derived (`None`): the measurement is
+            // empty anyway.
+            measure(cracks, layer, &opts).map(|measurement| StabilityRow {
+                link_factor: f,
+                measurement,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let spread = |get: &dyn Fn(&Measurement) -> Option<f64>| -> Option<f64> {
+        let v: Option<Vec<f64>> = rows.iter().map(|r| get(&r.measurement)).collect();
+        let v = v?;
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        (mean != 0.0).then(|| (hi - lo) / mean.abs())
+    };
+    let omega_rel_spread = spread(&|m| m.omega_mean_deg);
+    let spacing_rel_spread = spread(&|m| m.spacing_mean_m);
+    let nf = rows.iter().map(|r| r.measurement.n_fractures);
+    let n_fractures_range = nf.clone().max().unwrap_or(0) - nf.min().unwrap_or(0);
+    Ok(Stability {
+        rows,
+        omega_rel_spread,
+        spacing_rel_spread,
+        n_fractures_range,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` positions 1 m apart along `dir`, two cracks at each, ±0.05 m across.
+    fn line(dir: [f64; 2], n: usize, offset_x: f64) -> Vec<CrackEvent> {
+        (0..2 * n)
+            .map(|k| {
+                let s = (k / 2) as f64 - n as f64 / 2.0;
+                let d = if k % 2 == 0 { 0.05 } else { -0.05 };
+                CrackEvent {
+                    step: 0,
+                    time_s: 0.0,
+                    x_m: offset_x + s * dir[0] + d * dir[1],
+                    y_m: s * dir[1] - d * dir[0],
+                    z_m: 0.0,
+                    kind: CrackKind::Tensile,
+                    size_m: 1.2,
+                    nx: 1.0,
+                    ny: 0.0,
+                    nz: 0.0,
+                    energy_j: 0.0,
+                    i: 0,
+                    j: 1,
+                }
+            })
+            .collect()
+    }
+
+    fn one(dir: [f64; 2], offset_x: f64) -> Fracture {
+        let layer = Layer {
+            top_z_m: 0.0,
+            thickness_m: 10.0,
+        };
+        let opts = MeasureOptions {
+            band_m: Some(f64::INFINITY),
+            ..Default::default()
+        };
+        let m = measure(&line(dir, 40, offset_x), &layer, &opts).unwrap();
+        assert_eq!(m.n_fractures, 1, "{m:#?}");
+        m.fractures[0]
+    }
+
+    #[test]
+    fn sign_convention_clockwise_from_plus_y() {
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((one([r, r], 0.0).omega_deg - 45.0).abs() < 1e-9);
+        assert!((one([-r, -r], 0.0).omega_deg - 45.0).abs() < 1e-9);
+        assert!((one([r, -r], 0.0).omega_deg + 45.0).abs() < 1e-9);
+        assert!((one([1.0, 0.0], 0.0).omega_deg - 90.0).abs() < 1e-9);
+        let f = one([0.0, 1.0], 0.0);
+        assert!(f.omega_deg.abs() < 1e-9);
+        assert_eq!(f.y_at_fault_m, None);
+    }
+
+    #[test]
+    fn crossing_of_the_fault_and_segment_ends() {
+        // A 45° line through (3, 0) crosses x = 0 at y = −3.
+        let r = std::f64::consts::FRAC_1_SQRT_2;
+        let f = one([r, r], 3.0);
+        assert!((f.y_at_fault_m.unwrap() + 3.0).abs() < 1e-9, "{f:?}");
+        assert!((f.length_m - 39.0).abs() < 0.01, "{f:?}");
+        assert!((f.width_m - 0.05).abs() < 1e-3, "{f:?}");
+        let len = ((f.x1_m - f.x0_m).powi(2) + (f.y1_m - f.y0_m).powi(2)).sqrt();
+        assert!((len - f.length_m).abs() < 1e-9);
+    }
+
+    #[test]
+    fn fold_axis_range() {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        assert_eq!(fold_axis(FRAC_PI_2), FRAC_PI_2);
+        assert!((fold_axis(-FRAC_PI_2) - FRAC_PI_2).abs() < 1e-12);
+        assert!((fold_axis(PI) - 0.0).abs() < 1e-12);
+        assert!((fold_axis(0.75 * PI) + 0.25 * PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn median_and_mean_sd() {
+        assert_eq!(median([3.0, 1.0, 2.0].into_iter()), Some(2.0));
+        assert_eq!(median([4.0, 1.0].into_iter()), Some(2.5));
+        assert_eq!(median(std::iter::empty()), None);
+        assert_eq!(mean_sd(&[]), (None, None));
+        assert_eq!(mean_sd(&[2.0]), (Some(2.0), None));
+        let (m, s) = mean_sd(&[1.0, 3.0]);
+        assert_eq!(m, Some(2.0));
+        assert!((s.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+    }
+}
