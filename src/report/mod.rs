@@ -3,6 +3,7 @@
 pub mod fig8;
 pub mod tables;
 pub mod thickness;
+pub mod topview;
 
 /// An error while drawing a figure.
 #[derive(Debug, thiserror::Error)]

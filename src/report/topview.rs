@@ -1,0 +1,482 @@
+//! Top view of a shear box's crack field (the paper's Figures 5 and 6, redrawn): the cracks of
+//! the top slab seen from above, mode I and mode II in two colours, the fault trace, the
+//! fracture lines fitted by [`crate::dem::measure`] and the measured ω, S and S/T.
+//!
+//! x is horizontal, y vertical, at equal scale (one pixel is the same length in x and y).
+//! Every crack is one SVG circle: 10⁵ cracks give a file of about 10 MB.
+
+use plotters::prelude::*;
+
+use super::PlotError;
+use crate::dem::cracks::{CrackEvent, CrackKind};
+use crate::dem::measure::Measurement;
+
+const FIG: &str = "topview.svg";
+
+/// Colour of mode I (tensile) cracks (red, as in the paper's Figure 4).
+pub const TENSILE_RGB: (u8, u8, u8) = (210, 30, 30);
+/// Colour of mode II (shear) cracks (blue).
+pub const SHEAR_RGB: (u8, u8, u8) = (30, 70, 210);
+/// Colour of the fitted fracture segments (green), also their SVG `stroke` (`#148C3C`).
+pub const FRACTURE_RGB: (u8, u8, u8) = (20, 140, 60);
+
+const MAX_PLOT_W: f64 = 720.0;
+const MAX_PLOT_H: f64 = 900.0;
+const MARGIN: u32 = 15;
+const LEFT: u32 = 70;
+const BOTTOM: u32 = 50;
+const TITLE_H: u32 = 40;
+const PANEL_W: u32 = 330;
+
+/// What the top view shows: the box, the slab and the notch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TopView {
+    /// Box extent, smallest x [m].
+    pub x_min_m: f64,
+    /// Box extent, largest x [m].
+    pub x_max_m: f64,
+    /// Box extent, smallest y [m].
+    pub y_min_m: f64,
+    /// Box extent, largest y [m].
+    pub y_max_m: f64,
+    /// Height of the layer's top surface [m].
+    pub top_z_m: f64,
+    /// Depth of the top slab drawn in colour: cracks with z ≥ top_z − slab [m].
+    pub slab_m: f64,
+    /// Layer thickness T [m]: the scale bar is T long.
+    pub thickness_m: f64,
+    /// The notch (fault trace x = 0) runs from this y [m] …
+    pub notch_y_min_m: f64,
+    /// … to this y [m].
+    pub notch_y_max_m: f64,
+    /// Draw the cracks below the slab as faint grey dots.
+    pub show_deep: bool,
+}
+
+impl TopView {
+    /// The view of a box `[x_min, x_max] × [y_min, y_max]` whose notch runs along its whole length,
+    /// with the measurement's slab and thickness.
+    pub fn of_box(
+        x_m: (f64, f64),
+        y_m: (f64, f64),
+        top_z_m: f64,
+        slab_m: f64,
+        thickness_m: f64,
+    ) -> Self {
+        TopView {
+            x_min_m: x_m.0,
+            x_max_m: x_m.1,
+            y_min_m: y_m.0,
+            y_max_m: y_m.1,
+            top_z_m,
+            slab_m,
+            thickness_m,
+            notch_y_min_m: y_m.0,
+            notch_y_max_m: y_m.1,
+            show_deep: false,
+        }
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let ok = |a: f64, b: f64| a.is_finite() && b.is_finite() && b > a;
+        if !ok(self.x_min_m, self.x_max_m) {
+            return Err(format!(
+                "view x range [{}, {}] m must be finite and increasing",
+                self.x_min_m, self.x_max_m
+            ));
+        }
+        if !ok(self.y_min_m, self.y_max_m) {
+            return Err(format!(
+                "view y range [{}, {}] m must be finite and increasing",
+                self.y_min_m, self.y_max_m
+            ));
+        }
+        for (f, v) in [
+            ("top_z_m", self.top_z_m),
+            ("slab_m", self.slab_m),
+            ("thickness_m", self.thickness_m),
+            ("notch_y_min_m", self.notch_y_min_m),
+            ("notch_y_max_m", self.notch_y_max_m),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("view {f} = {v} must be finite"));
+            }
+        }
+        if !(self.thickness_m > 0.0) {
+            return Err(format!(
+                "view thickness_m = {} must be > 0",
+                self.thickness_m
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Render the top view as an SVG string. `measurement` adds the fitted fracture segments (the
+/// kept fractures, the longer ones thicker) and the ω, S, S/T text.
+pub fn topview_svg(
+    cracks: &[CrackEvent],
+    view: &TopView,
+    measurement: Option<&Measurement>,
+    title: &str,
+) -> Result<String, PlotError> {
+    view.check().map_err(|m| PlotError::new(FIG, m))?;
+    let mut buf = String::new();
+    draw(&mut buf, cracks, view, measurement, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(buf)
+}
+
+fn rgb(c: (u8, u8, u8)) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
+}
+
+/// Decimals that give `x` 4 significant digits (lengths from laboratory to crustal scale).
+fn decimals(x: f64) -> usize {
+    if x == 0.0 || !x.is_finite() {
+        return 0;
+    }
+    (3 - x.abs().log10().floor() as i32).max(0) as usize
+}
+
+/// `x` with 4 significant digits.
+fn sig(x: f64) -> String {
+    let d = decimals(x);
+    format!("{x:.d$}")
+}
+
+/// "mean ± sd", both with the mean's decimals.
+fn pm(mean: Option<f64>, sd: Option<f64>) -> String {
+    let d = mean.map_or(0, decimals);
+    let f = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.d$}"));
+    format!("{} ± {}", f(mean), f(sd))
+}
+
+fn opt_sig(v: Option<f64>) -> String {
+    v.map_or("n/a".to_string(), sig)
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("n/a".to_string(), |x| format!("{x:.digits$}"))
+}
+
+fn draw<'a>(
+    buf: &'a mut String,
+    cracks: &[CrackEvent],
+    view: &TopView,
+    m: Option<&Measurement>,
+    title: &str,
+) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    let dx = view.x_max_m - view.x_min_m;
+    let dy = view.y_max_m - view.y_min_m;
+    let scale = (MAX_PLOT_W / dx).min(MAX_PLOT_H / dy);
+    let plot_w = (scale * dx).round().max(1.0) as u32;
+    let plot_h = (scale * dy).round().max(1.0) as u32;
+    let chart_w = plot_w + LEFT + 2 * MARGIN;
+    let height = (plot_h + BOTTOM + 2 * MARGIN + TITLE_H).max(420);
+    let root = SVGBackend::with_string(buf, (chart_w + PANEL_W, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 20))?;
+    let (left, panel) = root.split_horizontally(chart_w);
+    let mut chart = ChartBuilder::on(&left)
+        .margin(MARGIN)
+        .x_label_area_size(BOTTOM)
+        .y_label_area_size(LEFT)
+        .build_cartesian_2d(view.x_min_m..view.x_max_m, view.y_min_m..view.y_max_m)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x, across the fault (m)")
+        .y_desc("y, along the fault (m)")
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 12))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()?;
+
+    let z_cut = view.top_z_m - view.slab_m;
+    let inside = |c: &&CrackEvent| {
+        c.x_m >= view.x_min_m
+            && c.x_m <= view.x_max_m
+            && c.y_m >= view.y_min_m
+            && c.y_m <= view.y_max_m
+    };
+    let (mut n_t, mut n_s, mut n_deep) = (0usize, 0usize, 0usize);
+    if view.show_deep {
+        let deep: Vec<_> = cracks
+            .iter()
+            .filter(inside)
+            .filter(|c| c.z_m < z_cut)
+            .collect();
+        n_deep = deep.len();
+        let grey = RGBColor(170, 170, 170).mix(0.35);
+        chart.draw_series(
+            deep.iter()
+                .map(|c| Circle::new((c.x_m, c.y_m), 1, grey.filled())),
+        )?;
+    }
+    for (kind, colour) in [
+        (CrackKind::Tensile, rgb(TENSILE_RGB)),
+        (CrackKind::Shear, rgb(SHEAR_RGB)),
+    ] {
+        let pts: Vec<_> = cracks
+            .iter()
+            .filter(inside)
+            .filter(|c| c.z_m >= z_cut && c.kind == kind)
+            .collect();
+        match kind {
+            CrackKind::Tensile => n_t = pts.len(),
+            CrackKind::Shear => n_s = pts.len(),
+        }
+        chart.draw_series(
+            pts.iter()
+                .map(|c| Circle::new((c.x_m, c.y_m), 2, colour.mix(0.8).filled())),
+        )?;
+    }
+
+    // The fault trace (notch), dashed.
+    chart.draw_series(DashedLineSeries::new(
+        [(0.0, view.notch_y_min_m), (0.0, view.notch_y_max_m)],
+        10,
+        6,
+        RGBColor(60, 60, 60).stroke_width(2),
+    ))?;
+
+    // Fitted fractures: every kept one, the longer ones (the spacing's) thicker.
+    let green = rgb(FRACTURE_RGB);
+    if let Some(m) = m {
+        chart.draw_series(m.kept().map(|f| {
+            let w = if f.longer { 4 } else { 2 };
+            PathElement::new(
+                vec![(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)],
+                green.stroke_width(w),
+            )
+        }))?;
+    }
+
+    // Scale bar of length T, lower right inside the plot.
+    let x1 = view.x_max_m - 0.05 * dx;
+    let x0 = x1 - view.thickness_m;
+    let yb = view.y_min_m + 0.04 * dy;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(x0, yb), (x1, yb)],
+        BLACK.stroke_width(4),
+    )))?;
+    chart.draw_series(std::iter::once(Text::new(
+        format!("T = {} m", sig(view.thickness_m)),
+        (x0, yb + 0.035 * dy),
+        ("sans-serif", 13).into_font(),
+    )))?;
+
+    // Legend and measurement in the right panel.
+    let font = ("sans-serif", 14).into_font();
+    let grey_font = ("sans-serif", 13).into_font().color(&RGBColor(70, 70, 70));
+    let mut y = 30;
+    let line = |y: &mut i32| {
+        *y += 22;
+        *y
+    };
+    let swatch_dot = |y: i32, c: RGBColor| Circle::new((18, y), 4, c.filled());
+    panel.draw(&swatch_dot(y, rgb(TENSILE_RGB)))?;
+    panel.draw(&Text::new(
+        format!("mode I, tensile ({n_t} cracks)"),
+        (32, y - 7),
+        font.clone(),
+    ))?;
+    line(&mut y);
+    panel.draw(&swatch_dot(y, rgb(SHEAR_RGB)))?;
+    panel.draw(&Text::new(
+        format!("mode II, shear ({n_s} cracks)"),
+        (32, y - 7),
+        font.clone(),
+    ))?;
+    if view.show_deep {
+        line(&mut y);
+        panel.draw(&swatch_dot(y, RGBColor(170, 170, 170)))?;
+        panel.draw(&Text::new(
+            format!("below the slab ({n_deep} cracks)"),
+            (32, y - 7),
+            font.clone(),
+        ))?;
+    }
+    line(&mut y);
+    panel.draw(&PathElement::new(
+        vec![(8, y), (28, y)],
+        RGBColor(60, 60, 60).stroke_width(2),
+    ))?;
+    panel.draw(&Text::new(
+        "fault trace (notch), x = 0",
+        (32, y - 7),
+        font.clone(),
+    ))?;
+    line(&mut y);
+    panel.draw(&Rectangle::new([(8, y - 2), (28, y + 2)], green.filled()))?;
+    panel.draw(&Text::new(
+        "fitted fracture (thick: spacing)",
+        (32, y - 7),
+        font.clone(),
+    ))?;
+    line(&mut y);
+    panel.draw(&Text::new(
+        format!(
+            "top slab: z ≥ {} m ({} m deep)",
+            sig(z_cut),
+            sig(view.slab_m)
+        ),
+        (8, y - 7),
+        grey_font.clone(),
+    ))?;
+    if let Some(m) = m {
+        y += 14;
+        let t = m.thickness_m;
+        let rows = [
+            format!(
+                "ω = {} ± {}° ({} fractures: {} +, {} −)",
+                opt(m.omega_mean_deg, 1),
+                opt(m.omega_sd_deg, 1),
+                m.n_fractures,
+                m.n_positive,
+                m.n_negative
+            ),
+            format!(
+                "S = {} m ({} spacings)",
+                pm(m.spacing_mean_m, m.spacing_sd_m),
+                m.n_spacings
+            ),
+            format!(
+                "S/T = {} ± {} (T = {} m)",
+                opt(m.s_over_t_mean, 2),
+                opt(m.s_over_t_sd, 2),
+                sig(t)
+            ),
+            format!(
+                "{} cracks used, {} clusters, link {} m",
+                m.n_cracks_used,
+                m.n_clusters,
+                opt_sig(m.link_m)
+            ),
+        ];
+        for r in rows {
+            line(&mut y);
+            panel.draw(&Text::new(r, (8, y - 7), font.clone()))?;
+        }
+    }
+    root.present()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dem::measure::{Layer, MeasureOptions, measure};
+
+    fn field() -> Vec<CrackEvent> {
+        // Three parallel 45° segments 30 m apart along y, plus deep cracks.
+        let mut v = Vec::new();
+        for seg in 0..3 {
+            for k in 0..80 {
+                let s = k as f64 * 0.25 - 10.0;
+                let d = if k % 2 == 0 { 0.1 } else { -0.1 };
+                let r = std::f64::consts::FRAC_1_SQRT_2;
+                let kind = if k % 5 == 0 {
+                    CrackKind::Shear
+                } else {
+                    CrackKind::Tensile
+                };
+                v.push(ev(
+                    s * r + d * r,
+                    seg as f64 * 30.0 + s * r - d * r,
+                    10.0,
+                    kind,
+                ));
+            }
+        }
+        for k in 0..50 {
+            v.push(ev(0.0, k as f64, 2.0, CrackKind::Shear));
+        }
+        v
+    }
+
+    fn ev(x: f64, y: f64, z: f64, kind: CrackKind) -> CrackEvent {
+        CrackEvent {
+            step: 1,
+            time_s: 0.0,
+            x_m: x,
+            y_m: y,
+            z_m: z,
+            kind,
+            size_m: 0.3,
+            nx: 1.0,
+            ny: 0.0,
+            nz: 0.0,
+            energy_j: 0.0,
+            i: 0,
+            j: 1,
+        }
+    }
+
+    #[test]
+    fn svg_is_xml_with_segments_and_legend() {
+        let cracks = field();
+        let layer = Layer {
+            top_z_m: 10.0,
+            thickness_m: 10.0,
+        };
+        let m = measure(&cracks, &layer, &MeasureOptions::default()).unwrap();
+        assert_eq!(m.n_fractures, 3, "{m:#?}");
+        let mut view = TopView::of_box((-20.0, 20.0), (-15.0, 75.0), 10.0, m.slab_m, 10.0);
+        view.show_deep = true;
+        let svg = topview_svg(&cracks, &view, Some(&m), "PSS, T = 10 m").unwrap();
+        let doc = roxmltree::Document::parse(&svg).expect("valid XML");
+        let stroke = format!(
+            "#{:02X}{:02X}{:02X}",
+            FRACTURE_RGB.0, FRACTURE_RGB.1, FRACTURE_RGB.2
+        );
+        let segments = doc
+            .descendants()
+            .filter(|n| {
+                n.has_tag_name("polyline") && n.attribute("stroke") == Some(stroke.as_str())
+            })
+            .count();
+        assert_eq!(segments, 3);
+        let text: String = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text())
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(text.contains("mode I, tensile (192 cracks)"), "{text}");
+        assert!(text.contains("mode II, shear (48 cracks)"), "{text}");
+        assert!(text.contains("below the slab (50 cracks)"), "{text}");
+        assert!(
+            text.contains("ω = 45.0 ± 0.0° (3 fractures: 3 +, 0 −)"),
+            "{text}"
+        );
+        assert!(text.contains("S = 30.00 ± 0.00 m (2 spacings)"), "{text}");
+        assert!(text.contains("S/T = 3.00"), "{text}");
+        assert!(text.contains("T = 10.00 m"), "{text}");
+        // Equal aspect: the SVG is taller than wide in the plot (90 m in y, 40 m in x).
+        let root = doc.root_element();
+        let h: f64 = root.attribute("height").unwrap().parse().unwrap();
+        assert!(h > 900.0);
+    }
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(sig(300.035), "300.0");
+        assert_eq!(sig(0.0831), "0.08310");
+        assert_eq!(sig(12345.6), "12346");
+        assert_eq!(sig(0.0), "0");
+    }
+
+    #[test]
+    fn without_measurement_and_bad_view() {
+        let view = TopView::of_box((-1.0, 1.0), (0.0, 4.0), 0.0, 0.25, 1.0);
+        let svg = topview_svg(&[], &view, None, "empty").unwrap();
+        assert!(roxmltree::Document::parse(&svg).is_ok());
+        assert!(svg.contains("mode I, tensile (0 cracks)"));
+        assert!(!svg.contains("ω ="));
+        let bad = TopView::of_box((1.0, -1.0), (0.0, 4.0), 0.0, 0.25, 1.0);
+        let e = topview_svg(&[], &bad, None, "bad").unwrap_err();
+        assert!(e.to_string().contains("view x range [1, -1] m"), "{e}");
+    }
+}
