@@ -37,6 +37,11 @@ fn crack(x: f64, y: f64, z: f64, kind: CrackKind, step: u64) -> CrackEvent {
 /// 300 cracks each in the top 0.2 T; 25 % uniform background in the slab; a dense fault-parallel
 /// line of cracks below the slab that must be ignored.
 fn field(seed: u64, omega_deg: f64, spacing: f64, n_seg: usize) -> Vec<CrackEvent> {
+    field_bg(seed, omega_deg, spacing, n_seg, 1.0 / 3.0)
+}
+
+/// [`field`] with `bg` background cracks per segment crack (1/3 → 25 % of the slab cracks).
+fn field_bg(seed: u64, omega_deg: f64, spacing: f64, n_seg: usize, bg: f64) -> Vec<CrackEvent> {
     let mut rng = stream(seed, 0);
     let across = Normal::new(0.0, 2.0).unwrap();
     let w = omega_deg.to_radians();
@@ -56,7 +61,7 @@ fn field(seed: u64, omega_deg: f64, spacing: f64, n_seg: usize) -> Vec<CrackEven
             v.push(crack(s * ux + d * uy, y0 + s * uy - d * ux, z, kind, 100));
         }
     }
-    let n_bg = v.len() / 3; // 25 % of the slab cracks
+    let n_bg = (v.len() as f64 * bg).round() as usize;
     let (ylo, yhi) = (-1.5 * T, (n_seg - 1) as f64 * spacing + 1.5 * T);
     for _ in 0..n_bg {
         let x = rng.random_range(-1.5 * T..1.5 * T);
@@ -314,4 +319,44 @@ fn short_arrested_fractures_and_blobs_do_not_set_the_spacing() {
     };
     let m = measure(&cracks, &layer(), &all).unwrap();
     assert!((m.spacing_mean_m.unwrap() / (1.5 * T) - 1.0).abs() <= 0.05);
+}
+
+#[test]
+fn stability_check_flags_a_percolating_background() {
+    // 75 % background: at the larger link distances the background alone makes core points,
+    // DBSCAN merges the segments and the background, and the check must say so.
+    let cracks = field_bg(50, 35.0, 3.0 * T, 4, 3.0);
+    let st = measure_stability(
+        &cracks,
+        &layer(),
+        &MeasureOptions::default(),
+        &DEFAULT_LINK_FACTORS,
+    )
+    .unwrap();
+    assert!(
+        !st.is_stable(0.1),
+        "{:?} {:?}",
+        st.omega_rel_spread,
+        st.spacing_rel_spread
+    );
+    // The diagnostic says why: several uniform-background neighbours per link disc.
+    let m = &st.rows[2].measurement;
+    assert!(
+        m.uniform_neighbours.unwrap() > 5.0,
+        "{:?}",
+        m.uniform_neighbours
+    );
+    // The clean field's diagnostic is below min_points (4), though it counts the segments'
+    // cracks as background too.
+    let m = measure(
+        &field(1, 35.0, 3.0 * T, 4),
+        &layer(),
+        &MeasureOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        m.uniform_neighbours.unwrap() < 3.0,
+        "{:?}",
+        m.uniform_neighbours
+    );
 }

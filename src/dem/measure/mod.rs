@@ -232,6 +232,12 @@ pub struct Measurement {
     pub n_cracks_in: usize,
     /// Cracks selected (slab, band, step) and clustered [-].
     pub n_cracks_used: usize,
+    /// Mean number of neighbours within the link distance (itself included) that the used cracks
+    /// would have if they were spread uniformly over their bounding box [-]: n·π·eps²/area + 1.
+    /// An upper bound on what the background alone gives (the fractures' cracks count as
+    /// background here): when it nears `min_points` the background makes core points and
+    /// DBSCAN percolates (raise `min_points` or lower the link). `None` without a link or area.
+    pub uniform_neighbours: Option<f64>,
     /// DBSCAN clusters [-].
     pub n_clusters: usize,
     /// Selected cracks left as noise by DBSCAN [-].
@@ -359,6 +365,17 @@ pub fn measure(
     let spacings: Vec<f64> = ys.windows(2).map(|w| w[1] - w[0]).collect();
     let (spacing_mean_m, spacing_sd_m) = mean_sd(&spacings);
     let t = layer.thickness_m;
+    let uniform_neighbours = link_m.and_then(|eps| {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &points {
+            for a in 0..2 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+        (area > 0.0).then(|| points.len() as f64 * std::f64::consts::PI * eps * eps / area + 1.0)
+    });
     Ok(Measurement {
         thickness_m: t,
         slab_m: opts.slab_for(layer),
@@ -367,6 +384,7 @@ pub fn measure(
         min_length_m: min_length,
         n_cracks_in: cracks.len(),
         n_cracks_used: used.len(),
+        uniform_neighbours,
         n_clusters: clusters.n_clusters,
         n_noise: clusters.labels.iter().filter(|l| l.is_none()).count(),
         n_fractures: omegas.len(),
