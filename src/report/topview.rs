@@ -102,7 +102,7 @@ impl TopView {
                 return Err(format!("view {f} = {v} must be finite"));
             }
         }
-        if !(self.thickness_m > 0.0) {
+        if self.thickness_m <= 0.0 {
             return Err(format!(
                 "view thickness_m = {} must be > 0",
                 self.thickness_m

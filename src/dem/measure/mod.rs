@@ -118,14 +118,14 @@ impl MeasureOptions {
         if let Some(v) = self.slab_m {
             positive("measure.slab_m", v)?;
         }
-        if let Some(v) = self.band_m {
-            if v.is_nan() || v <= 0.0 {
-                return Err(DemError::invalid(
-                    "measure.band_m",
-                    v,
-                    "must be > 0 (inf allowed)",
-                ));
-            }
+        if let Some(v) = self.band_m
+            && (v.is_nan() || v <= 0.0)
+        {
+            return Err(DemError::invalid(
+                "measure.band_m",
+                v,
+                "must be > 0 (inf allowed)",
+            ));
         }
         if let Some(v) = self.link_m {
             positive("measure.link_m", v)?;
