@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 pub mod data;
 pub mod fit;
 pub mod invert;
+pub mod measure;
 pub mod report;
 pub mod sim;
 pub mod thickness;
@@ -35,6 +36,8 @@ enum Command {
     Invert(invert::InvertArgs),
     /// Run a DEM experiment described by a TOML file.
     Sim(sim::SimArgs),
+    /// Measure ω and S again on a shear-box run, or on a Yade crack file.
+    Measure(measure::MeasureArgs),
 }
 
 /// Options shared by every subcommand.
@@ -76,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Thickness(a) => thickness::run(a, g),
         Command::Invert(a) => invert::run(a, g),
         Command::Sim(a) => sim::run(a, g),
+        Command::Measure(a) => measure::run(a, g),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -51,6 +51,7 @@ use serde::{Deserialize, Serialize};
 use super::Global;
 use crate::dem::experiment::shear_box::{BoxPackingSpec, ShearBoxSpec};
 use crate::dem::experiment::uniaxial::UniaxialSpec;
+use crate::dem::measure::MeasureOptions;
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::{CrackEvent, DemError, Material, Particles, Sim, SimParams, setup, vtk};
 use crate::io::write_string_atomic;
@@ -69,7 +70,17 @@ pub struct SimArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Dataset file that a shear-box run adds its (ω, S/T) point to (replacing the row of the
+    /// same id).
+    #[arg(long, default_value = GENERATED_DATASET)]
+    pub dataset: PathBuf,
+    /// Do not add the point to any dataset.
+    #[arg(long)]
+    pub no_dataset: bool,
 }
+
+/// Where simulated points go by default.
+pub const GENERATED_DATASET: &str = "datasets/dem_generated.csv";
 
 /// A whole `riedel sim` config file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,7 +101,7 @@ pub struct SimConfig {
     pub output: OutputConfig,
     /// Settings of the ω and S measurement (shear box only).
     #[serde(default)]
-    pub measure: Option<toml::Table>,
+    pub measure: MeasureOptions,
 }
 
 /// `[packing]`: exactly one of `file`, `generate` or `shear_box`.
@@ -264,6 +275,7 @@ impl SimConfig {
         };
         p.validate()?;
         self.experiment.validate()?;
+        self.measure.validate()?;
         if self.output.record_every == 0 {
             return Err(DemError::invalid("output.record_every", 0, "must be >= 1"));
         }
@@ -560,7 +572,8 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
         }
         b.build().context("cannot start the thread pool")?
     };
-    pool.install(|| run_file(&args.config, args.out.as_deref(), &g).map(|_| ()))
+    let dataset = (!args.no_dataset).then_some(args.dataset.as_path());
+    pool.install(|| run_file(&args.config, args.out.as_deref(), dataset, &g).map(|_| ()))
 }
 
 /// What one config file produced.
@@ -573,8 +586,13 @@ pub enum Outcome {
 }
 
 /// Run one config file in the current thread pool; outputs go to `out` (default
-/// sims/out/<config stem>).
-pub fn run_file(config: &Path, out: Option<&Path>, g: &Global) -> Result<Outcome> {
+/// sims/out/<config stem>); a shear box's point is added to `dataset` when given.
+pub fn run_file(
+    config: &Path,
+    out: Option<&Path>,
+    dataset: Option<&Path>,
+    g: &Global,
+) -> Result<Outcome> {
     let cfg = load_config(config)?;
     let stem = config
         .file_stem()
@@ -596,7 +614,7 @@ pub fn run_file(config: &Path, out: Option<&Path>, g: &Global) -> Result<Outcome
             &cfg, &spec, config, &stem, pk, &out, g,
         )?)),
         ExperimentConfig::ShearBox(spec) => Ok(Outcome::ShearBox(Box::new(
-            shear_box::run_and_write(&cfg, &spec, config, &stem, pk, &out, g)?,
+            shear_box::run_and_write(&cfg, &spec, config, &stem, pk, &out, dataset, g)?,
         ))),
     }
 }

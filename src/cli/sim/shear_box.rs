@@ -1,4 +1,5 @@
-//! `riedel sim` for `kind = "shear_box"`: `summary.json`, `progress.csv`, `cracks.csv`.
+//! `riedel sim` for `kind = "shear_box"`: `summary.json` (with ω, S and S/T), `progress.csv`,
+//! `measure_series.csv`, `cracks.csv`, `topview.svg`, and the run's point added to a dataset.
 
 use std::ops::ControlFlow;
 use std::path::Path;
@@ -8,11 +9,13 @@ use serde::Serialize;
 
 use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, step_bar};
 use crate::cli::Global;
+use crate::dataset::{self, Material, Method, Record};
 use crate::dem::experiment::shear_box::{
-    self, Progress, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
+    self, Progress, RunMeasurement, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
 };
 use crate::dem::{CrackEvent, Sim};
 use crate::io::{write_atomic, write_string_atomic};
+use crate::report::topview::{TopView, topview_svg};
 
 /// `summary.json` of a shear-box run.
 #[derive(Debug, Clone, Serialize)]
@@ -26,6 +29,12 @@ pub struct ShearBoxSummary {
     pub setup: ShearBoxSetup,
     /// How the run ended.
     pub result: ShearBoxResult,
+    /// ω, S and S/T of the first-generation surface fractures.
+    pub measurement: RunMeasurement,
+    /// SHA-256 of the config text, first 16 hex digits.
+    pub config_sha256: String,
+    /// Why the point was not added to the dataset, if it was not.
+    pub dataset_note: Option<String>,
 }
 
 /// Run a shear-box config: the summary, the progress rows, the crack events and the final state.
@@ -51,12 +60,23 @@ pub fn run_config(
         &mut observer,
     )?;
     let stats = clock.stats(&sim, config_name, pk.origin, pk.generated, porosity);
+    let measurement = shear_box::measure_run(
+        &cracks,
+        shear_box::layer_of(&setup),
+        result.drive_start_s,
+        spec.speed_m_s,
+        spec.measure_offset_m().min(result.offset_m),
+        &cfg.measure,
+    )?;
     Ok((
         ShearBoxSummary {
             stats,
             spec: *spec,
             setup,
             result,
+            measurement,
+            config_sha256: String::new(),
+            dataset_note: None,
         },
         progress,
         cracks,
@@ -64,7 +84,98 @@ pub fn run_config(
     ))
 }
 
-/// Run and write the outputs into `out`.
+/// The dataset row of a run, or why there is none (a measurement without ω or S, or one that
+/// moved by more than the tolerance across the stability check).
+pub fn dataset_record(sum: &ShearBoxSummary, id: &str) -> Result<Record, String> {
+    let m = &sum.measurement;
+    let (Some(omega), Some(spacing)) = (m.measurement.omega_mean_deg, m.measurement.spacing_mean_m)
+    else {
+        return Err(format!(
+            "no ω or S measured ({} fractures kept)",
+            m.measurement.n_fractures
+        ));
+    };
+    if !m.stable {
+        return Err(format!(
+            "unstable measurement: ω moved by {} and S by {} across link distances 1.5–2.5 (tolerance {})",
+            fmt_rel(m.stability.omega_rel_spread),
+            fmt_rel(m.stability.spacing_rel_spread),
+            shear_box::STABILITY_TOLERANCE
+        ));
+    }
+    let t = sum.setup.thickness_m;
+    Ok(Record {
+        id: id.to_string(),
+        source: "riedel_dem".into(),
+        material: Material::Dem,
+        method: Method::Simulated,
+        mode: sum.spec.mode,
+        mode_angle: sum.spec.theta_deg.to_radians(),
+        thickness: Some(t),
+        spacing: Some(spacing),
+        length_unit: Some("m".into()),
+        s_over_t: spacing / t,
+        omega: omega.abs().to_radians(),
+        omega_sd: m.measurement.omega_sd_deg.map(f64::to_radians),
+        s_over_t_sd: m.measurement.s_over_t_sd,
+        note: format!(
+            "config {} sha256 {}; {:.1} diameters across T; {} particles; measured at offset {:.3} T; {} fractures ({} +, {} −), {} spacings",
+            sum.stats.config,
+            sum.config_sha256,
+            sum.setup.diameters_across_t,
+            sum.stats.particles,
+            m.at_offset_over_t,
+            m.measurement.n_fractures,
+            m.measurement.n_positive,
+            m.measurement.n_negative,
+            m.measurement.n_spacings
+        ),
+    })
+}
+
+fn fmt_rel(v: Option<f64>) -> String {
+    v.map(|x| format!("{:.0} %", 100.0 * x))
+        .unwrap_or_else(|| "n/a".into())
+}
+
+/// Replace the row of `rec.id` from the same source in the dataset file `path` (created when
+/// absent) by `rec`; written atomically.
+pub fn upsert_dataset(path: &Path, rec: Record) -> Result<()> {
+    let name = path.display().to_string();
+    let mut records = if path.exists() {
+        let bytes = std::fs::read(path)?;
+        dataset::parse_csv(&bytes, &name)?.records
+    } else {
+        Vec::new()
+    };
+    records.retain(|r| !(r.id == rec.id && r.source == rec.source));
+    records.push(rec);
+    records.sort_by(|a, b| a.id.cmp(&b.id));
+    write_string_atomic(path, &dataset::records_to_csv(&records))
+}
+
+/// The top view of the cracks up to the measured offset, with the fitted fractures.
+pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Result<String> {
+    let s = &sum.setup;
+    let m = &sum.measurement;
+    let early = shear_box::cracks_until(
+        cracks,
+        sum.result.drive_start_s,
+        sum.spec.speed_m_s,
+        m.at_offset_m,
+    );
+    let view = TopView::of_box(
+        (s.lower_m[0], s.upper_m[0]),
+        (s.lower_m[1], s.upper_m[1]),
+        s.top_z_m,
+        m.measurement.slab_m,
+        s.thickness_m,
+    );
+    Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
+}
+
+/// Run and write the outputs into `out`; add the point to `dataset` when given.
+#[allow(clippy::too_many_arguments)]
 pub fn run_and_write(
     cfg: &SimConfig,
     spec: &ShearBoxSpec,
@@ -72,11 +183,12 @@ pub fn run_and_write(
     stem: &str,
     pk: LoadedPacking,
     out: &Path,
+    dataset: Option<&Path>,
     g: &Global,
 ) -> Result<ShearBoxSummary> {
     let mut bar = None;
     let mut vtk_err: Option<anyhow::Error> = None;
-    let (summary, progress, cracks, sim) = run_config(
+    let (mut summary, progress, cracks, sim) = run_config(
         cfg,
         spec,
         &config.display().to_string(),
@@ -110,14 +222,71 @@ pub fn run_and_write(
     if let Some(e) = vtk_err {
         return Err(e.context("writing a VTK snapshot"));
     }
+    {
+        use sha2::Digest;
+        let text = std::fs::read(config)?;
+        let h = sha2::Sha256::digest(&text);
+        summary.config_sha256 = h.iter().take(8).map(|b| format!("{b:02x}")).collect();
+    }
+    let offsets: Vec<f64> = progress
+        .iter()
+        .map(|p| p.offset_m)
+        .filter(|o| *o > 0.0)
+        .collect();
+    let series = shear_box::measure_series(
+        &cracks,
+        summary.measurement.layer,
+        summary.result.drive_start_s,
+        spec.speed_m_s,
+        &offsets,
+        &cfg.measure,
+    )?;
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;
+    write_atomic(&out.join("measure_series.csv"), &csv_bytes(series.iter())?)?;
     write_atomic(&out.join("cracks.csv"), &csv_bytes(cracks.iter())?)?;
     super::write_final_vtk(cfg, out, &sim, &cracks)?;
+    let title = format!(
+        "{stem}: cracks up to offset {:.2} % of T, top slab",
+        100.0 * summary.measurement.at_offset_over_t
+    );
+    write_string_atomic(
+        &out.join("topview.svg"),
+        &topview(&summary, &cracks, &title)?,
+    )?;
+    if let Some(path) = dataset {
+        match dataset_record(&summary, stem) {
+            Ok(rec) => {
+                upsert_dataset(path, rec)?;
+                g.info(format!("{stem}: point added to {}", path.display()));
+            }
+            Err(why) => {
+                g.info(format!(
+                    "{stem}: point NOT added to {}: {why}",
+                    path.display()
+                ));
+                summary.dataset_note = Some(why);
+            }
+        }
+    }
     write_string_atomic(
         &out.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
     let (s, r) = (&summary.stats, &summary.result);
+    let m = &summary.measurement.measurement;
+    let opt = |v: Option<f64>, d: usize| {
+        v.map(|x| format!("{x:.d$}"))
+            .unwrap_or_else(|| "n/a".into())
+    };
+    g.info(format!(
+        "{stem}: ω = {} ± {}°, S/T = {} ± {} ({} fractures, {}stable)",
+        opt(m.omega_mean_deg, 1),
+        opt(m.omega_sd_deg, 1),
+        opt(m.s_over_t_mean, 2),
+        opt(m.s_over_t_sd, 2),
+        m.n_fractures,
+        if summary.measurement.stable { "" } else { "UN" }
+    ));
     g.info(format!(
         "{stem}: {} particles, {} bonds ({} cut by the notch), {} steps in {:.1} s ({:.1} ns per bond-step wall, {} threads)\n  offset {:.3} m = {:.2} % of T, cracks {} tensile / {} shear → {}",
         s.particles,

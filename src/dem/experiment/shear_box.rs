@@ -28,6 +28,9 @@ use crate::dataset::Mode;
 use crate::dem::cracks::CrackEvent;
 use crate::dem::error::{DemError, positive};
 use crate::dem::math::V3;
+use crate::dem::measure::{
+    DEFAULT_LINK_FACTORS, Layer, MeasureOptions, Measurement, Stability, measure, measure_stability,
+};
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::particles::GroupMotion;
 use crate::dem::step::Sim;
@@ -65,6 +68,10 @@ pub struct ShearBoxSpec {
     /// Step limit (a guard) [-]. Default 10 000 000.
     #[serde(default = "d_max")]
     pub max_steps: u64,
+    /// Measure ω and S on the cracks formed up to this offset [m] (the first generation, before
+    /// the P-shears link them); default the final offset.
+    #[serde(default)]
+    pub measure_at_offset_m: Option<f64>,
 }
 
 fn d_speed() -> f64 {
@@ -97,6 +104,7 @@ impl ShearBoxSpec {
             settle_steps: d_settle(),
             progress_every_m: None,
             max_steps: d_max(),
+            measure_at_offset_m: None,
         }
     }
 
@@ -138,7 +146,22 @@ impl ShearBoxSpec {
         if self.max_steps == 0 {
             return Err(DemError::invalid("experiment.max_steps", 0, "must be >= 1"));
         }
+        if let Some(m) = self.measure_at_offset_m {
+            positive("experiment.measure_at_offset_m", m)?;
+            if m > self.offset_m {
+                return Err(DemError::invalid(
+                    "experiment.measure_at_offset_m",
+                    m,
+                    format!("must not exceed offset_m = {}", self.offset_m),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// Offset at which ω and S are measured [m].
+    pub fn measure_offset_m(&self) -> f64 {
+        self.measure_at_offset_m.unwrap_or(self.offset_m)
     }
 
     /// Sign s of the tilt: +1 transtension (divergence), −1 transpression, 0 strike-slip [-].
@@ -436,6 +459,128 @@ pub fn run(
         max_kinetic_over_elastic: max_ratio,
         stopped_early: stopped,
     })
+}
+
+/// Relative spread of ω and S over the link distances of the stability check above which a
+/// measurement is flagged unstable [-].
+pub const STABILITY_TOLERANCE: f64 = 0.15;
+
+/// ω and S of a run, measured on the cracks formed up to an offset, with the stability check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunMeasurement {
+    /// Offset up to which cracks are used [m].
+    pub at_offset_m: f64,
+    /// Offset over the layer thickness [-].
+    pub at_offset_over_t: f64,
+    /// Cracks formed up to that offset [-].
+    pub n_cracks_until: usize,
+    /// The measured surface.
+    pub layer: Layer,
+    /// The measurement with the configured options.
+    pub measurement: Measurement,
+    /// The same at link distances of 1.5, 2 and 2.5 median crack sizes.
+    pub stability: Stability,
+    /// Whether ω and S moved by at most [`STABILITY_TOLERANCE`] across the stability check.
+    pub stable: bool,
+}
+
+/// The measured layer of a box: its top surface and thickness.
+pub fn layer_of(setup: &ShearBoxSetup) -> Layer {
+    Layer {
+        top_z_m: setup.top_z_m,
+        thickness_m: setup.thickness_m,
+    }
+}
+
+/// The cracks of `cracks` formed up to offset `at_offset_m` [m] of a drive that started at
+/// `drive_start_s` [s] with boundary speed `speed_m_s` [m/s] (settling cracks included).
+pub fn cracks_until(
+    cracks: &[CrackEvent],
+    drive_start_s: f64,
+    speed_m_s: f64,
+    at_offset_m: f64,
+) -> Vec<CrackEvent> {
+    let t_end = drive_start_s + at_offset_m / (2.0 * speed_m_s);
+    cracks
+        .iter()
+        .filter(|c| c.time_s <= t_end * (1.0 + 1e-12))
+        .copied()
+        .collect()
+}
+
+/// Measure ω and S on the cracks formed up to `at_offset_m` [m], with the stability check.
+pub fn measure_run(
+    cracks: &[CrackEvent],
+    layer: Layer,
+    drive_start_s: f64,
+    speed_m_s: f64,
+    at_offset_m: f64,
+    opts: &MeasureOptions,
+) -> Result<RunMeasurement, DemError> {
+    let early = cracks_until(cracks, drive_start_s, speed_m_s, at_offset_m);
+    let measurement = measure(&early, &layer, opts)?;
+    let stability = measure_stability(&early, &layer, opts, &DEFAULT_LINK_FACTORS)?;
+    Ok(RunMeasurement {
+        at_offset_m,
+        at_offset_over_t: at_offset_m / layer.thickness_m,
+        n_cracks_until: early.len(),
+        layer,
+        stable: stability.is_stable(STABILITY_TOLERANCE),
+        measurement,
+        stability,
+    })
+}
+
+/// One row of `measure_series.csv`: the measurement repeated at increasing offsets.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SeriesRow {
+    /// Offset up to which cracks are used [m].
+    pub offset_m: f64,
+    /// Offset over T [-].
+    pub offset_over_t: f64,
+    /// Cracks selected in the slab and band [-].
+    pub n_cracks_used: usize,
+    /// Fractures kept [-].
+    pub n_fractures: usize,
+    /// Mean ω [deg].
+    pub omega_mean_deg: Option<f64>,
+    /// sd of ω [deg].
+    pub omega_sd_deg: Option<f64>,
+    /// Mean S [m].
+    pub spacing_mean_m: Option<f64>,
+    /// Mean S/T [-].
+    pub s_over_t_mean: Option<f64>,
+    /// sd of S/T [-].
+    pub s_over_t_sd: Option<f64>,
+}
+
+/// The measurement at each of `offsets_m` [m] (how ω and S evolve as the offset grows).
+pub fn measure_series(
+    cracks: &[CrackEvent],
+    layer: Layer,
+    drive_start_s: f64,
+    speed_m_s: f64,
+    offsets_m: &[f64],
+    opts: &MeasureOptions,
+) -> Result<Vec<SeriesRow>, DemError> {
+    offsets_m
+        .iter()
+        .map(|&o| {
+            let early = cracks_until(cracks, drive_start_s, speed_m_s, o);
+            let m = measure(&early, &layer, opts)?;
+            Ok(SeriesRow {
+                offset_m: o,
+                offset_over_t: o / layer.thickness_m,
+                n_cracks_used: m.n_cracks_used,
+                n_fractures: m.n_fractures,
+                omega_mean_deg: m.omega_mean_deg,
+                omega_sd_deg: m.omega_sd_deg,
+                spacing_mean_m: m.spacing_mean_m,
+                s_over_t_mean: m.s_over_t_mean,
+                s_over_t_sd: m.s_over_t_sd,
+            })
+        })
+        .collect()
 }
 
 /// A generated shear-box packing (`[packing.shear_box]`): the paper's box proportions and a

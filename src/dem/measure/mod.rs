@@ -519,7 +519,7 @@ fn median(it: impl Iterator<Item = f64>) -> Option<f64> {
 /// One setting of [`measure_stability`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StabilityRow {
-    /// Link distance in median crack sizes [-].
+    /// Link distance over the base link distance [-].
     pub link_factor: f64,
     /// The measurement at that link distance.
     pub measurement: Measurement,
@@ -548,11 +548,13 @@ impl Stability {
     }
 }
 
-/// Link factors of the stability check in MODEL-NOTES (1.5, 2 and 2.5 mean radii) [-].
-pub const DEFAULT_LINK_FACTORS: [f64; 3] = [1.5, 2.0, 2.5];
+/// Link factors of the stability check, relative to the base link distance [-]: with the default
+/// link (2 median crack sizes) they are MODEL-NOTES' 1.5, 2 and 2.5 mean radii.
+pub const DEFAULT_LINK_FACTORS: [f64; 3] = [0.75, 1.0, 1.25];
 
-/// Re-measure with the link distance set to each of `link_factors` × the median crack size of
-/// the selected cracks (whatever `base.link_m` says) and report the spread of ω and S.
+/// Re-measure with the link distance set to each of `link_factors` × the base link distance
+/// (`base.link_m`, or its default of 2 median crack sizes of the selected cracks) and report the
+/// spread of ω and S.
 pub fn measure_stability(
     cracks: &[CrackEvent],
     layer: &Layer,
@@ -581,8 +583,9 @@ pub fn measure_stability(
     let rows = link_factors
         .iter()
         .map(|&f| {
+            let base_link = base.link_m.or(size.map(|s| DEFAULT_LINK_FACTOR * s));
             let opts = MeasureOptions {
-                link_m: size.map(|s| f * s),
+                link_m: base_link.map(|l| f * l),
                 ..*base
             };
             // Without a selected crack no link can be derived (`None`): the measurement is

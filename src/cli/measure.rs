@@ -1,0 +1,238 @@
+//! `riedel measure`: measure ω and S again on a finished shear-box run (its `cracks.csv` and
+//! `summary.json`), with other options or at another offset, or on a crack file from Yade.
+//!
+//! ```text
+//! riedel measure sims/out/table2/PSS_Tref --at-offset-m 0.5 --link-m 12
+//! riedel measure --yade cracks_box.txt --top-z-m 100 --thickness-m 100 --out sims/out/yade_box
+//! ```
+//! Writes `measure.json` (the measurement, its stability check) and `topview.svg` in the run's
+//! directory (or `--out`).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::Global;
+use crate::dem::CrackEvent;
+use crate::dem::experiment::shear_box::{self, RunMeasurement};
+use crate::dem::measure::{Layer, MeasureOptions};
+use crate::io::write_string_atomic;
+use crate::report::topview::{TopView, topview_svg};
+
+/// Arguments of `riedel measure`.
+#[derive(Debug, Args)]
+pub struct MeasureArgs {
+    /// A shear-box run's output directory (with summary.json and cracks.csv).
+    pub run: Option<PathBuf>,
+    /// A Yade crack file (`cracks_*.txt`) instead of a run directory.
+    #[arg(long, conflicts_with = "run")]
+    pub yade: Option<PathBuf>,
+    /// Top surface of the layer, for --yade [m].
+    #[arg(long)]
+    pub top_z_m: Option<f64>,
+    /// Layer thickness T, for --yade [m].
+    #[arg(long)]
+    pub thickness_m: Option<f64>,
+    /// Measure the cracks formed up to this offset [m] (run directories; default: the run's own).
+    #[arg(long)]
+    pub at_offset_m: Option<f64>,
+    /// A TOML file holding a `[measure]` table (default: the options in the run's summary).
+    #[arg(long)]
+    pub options: Option<PathBuf>,
+    /// DBSCAN link distance [m] (overrides the options).
+    #[arg(long)]
+    pub link_m: Option<f64>,
+    /// DBSCAN core threshold [-] (overrides the options).
+    #[arg(long)]
+    pub min_points: Option<usize>,
+    /// Top-slab depth [m] (overrides the options).
+    #[arg(long)]
+    pub slab_m: Option<f64>,
+    /// Output directory (default: the run directory, or the Yade file's directory).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Read a `cracks.csv` written by `riedel sim`.
+pub fn read_cracks_csv(path: &Path) -> Result<Vec<CrackEvent>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut v = Vec::new();
+    for (k, row) in r.deserialize().enumerate() {
+        let c: CrackEvent =
+            row.with_context(|| format!("{} row {}: not a crack record", path.display(), k + 2))?;
+        v.push(c);
+    }
+    Ok(v)
+}
+
+fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
+    #[derive(serde::Deserialize)]
+    struct File {
+        #[serde(default)]
+        measure: MeasureOptions,
+    }
+    let mut o = match &a.options {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            // a whole sim config, or a file with only a [measure] table
+            let v: toml::Table =
+                toml::from_str(&text).with_context(|| format!("{} is not TOML", p.display()))?;
+            let m = v
+                .get("measure")
+                .cloned()
+                .unwrap_or(toml::Value::Table(Default::default()));
+            let f: File = toml::Value::Table(toml::Table::from_iter([("measure".to_string(), m)]))
+                .try_into()
+                .with_context(|| format!("{}: [measure]", p.display()))?;
+            f.measure
+        }
+        None => from_run.unwrap_or_default(),
+    };
+    if let Some(l) = a.link_m {
+        o.link_m = Some(l);
+    }
+    if let Some(n) = a.min_points {
+        o.min_points = n;
+    }
+    if let Some(s) = a.slab_m {
+        o.slab_m = Some(s);
+    }
+    o.validate()?;
+    Ok(o)
+}
+
+fn num(v: &serde_json::Value, path: &[&str], file: &Path) -> Result<f64> {
+    let mut x = v;
+    for p in path {
+        x = x
+            .get(p)
+            .with_context(|| format!("{}: no field {}", file.display(), path.join(".")))?;
+    }
+    x.as_f64()
+        .with_context(|| format!("{}: {} is not a number", file.display(), path.join(".")))
+}
+
+/// Run `riedel measure`.
+pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
+    let (cracks, layer, meas, view, out) = if let Some(y) = &a.yade {
+        let (Some(top), Some(t)) = (a.top_z_m, a.thickness_m) else {
+            bail!("--yade needs --top-z-m and --thickness-m");
+        };
+        let text =
+            std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
+        let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
+        let layer = Layer {
+            top_z_m: top,
+            thickness_m: t,
+        };
+        let opts = options(&a, None)?;
+        // a Yade file carries no offset: every crack is used
+        let m =
+            shear_box::measure_run(&cracks, layer, f64::NEG_INFINITY, 1.0, f64::INFINITY, &opts)?;
+        let (lo, hi) = extent(&cracks);
+        let out = a
+            .out
+            .clone()
+            .unwrap_or_else(|| y.parent().map(Path::to_path_buf).unwrap_or_default());
+        (cracks, layer, m, (lo, hi), out)
+    } else {
+        let Some(dir) = &a.run else {
+            bail!("give a run directory or --yade FILE");
+        };
+        let sp = dir.join("summary.json");
+        let sum: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&sp)
+                .with_context(|| format!("cannot read {}", sp.display()))?,
+        )
+        .with_context(|| format!("{} is not JSON", sp.display()))?;
+        let layer = Layer {
+            top_z_m: num(&sum, &["setup", "top_z_m"], &sp)?,
+            thickness_m: num(&sum, &["setup", "thickness_m"], &sp)?,
+        };
+        let start = num(&sum, &["result", "drive_start_s"], &sp)?;
+        let speed = num(&sum, &["spec", "speed_m_s"], &sp)?;
+        let at = match a.at_offset_m {
+            Some(o) => o,
+            None => num(&sum, &["measurement", "at_offset_m"], &sp)?,
+        };
+        let lo = [0, 1].map(|k| sum["setup"]["lower_m"][k].as_f64().unwrap_or(f64::NAN));
+        let hi = [0, 1].map(|k| sum["setup"]["upper_m"][k].as_f64().unwrap_or(f64::NAN));
+        let cracks = read_cracks_csv(&dir.join("cracks.csv"))?;
+        let opts = options(&a, None)?;
+        let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
+        let early = shear_box::cracks_until(&cracks, start, speed, at);
+        (
+            early,
+            layer,
+            m,
+            (lo, hi),
+            a.out.clone().unwrap_or(dir.clone()),
+        )
+    };
+    write_string_atomic(
+        &out.join("measure.json"),
+        &(serde_json::to_string_pretty(&meas)? + "\n"),
+    )?;
+    let v = TopView::of_box(
+        (view.0[0], view.1[0]),
+        (view.0[1], view.1[1]),
+        layer.top_z_m,
+        meas.measurement.slab_m,
+        layer.thickness_m,
+    );
+    let title = format!(
+        "cracks up to offset {:.2} % of T, top slab",
+        100.0 * meas.at_offset_over_t
+    );
+    write_string_atomic(
+        &out.join("topview.svg"),
+        &topview_svg(&cracks, &v, Some(&meas.measurement), &title)?,
+    )?;
+    g.info(summary_line(&meas));
+    Ok(())
+}
+
+/// One line: ω, S/T, counts, stability.
+pub fn summary_line(m: &RunMeasurement) -> String {
+    let x = &m.measurement;
+    let f = |v: Option<f64>, d: usize| {
+        v.map(|x| format!("{x:.d$}"))
+            .unwrap_or_else(|| "n/a".into())
+    };
+    format!(
+        "offset {:.3} T: ω = {} ± {}°, S = {} ± {} m, S/T = {} ± {}; {} fractures ({} +, {} −), {} spacings, {} cracks used; stability spread ω {} S {} → {}",
+        m.at_offset_over_t,
+        f(x.omega_mean_deg, 1),
+        f(x.omega_sd_deg, 1),
+        f(x.spacing_mean_m, 1),
+        f(x.spacing_sd_m, 1),
+        f(x.s_over_t_mean, 2),
+        f(x.s_over_t_sd, 2),
+        x.n_fractures,
+        x.n_positive,
+        x.n_negative,
+        x.n_spacings,
+        x.n_cracks_used,
+        f(m.stability.omega_rel_spread, 2),
+        f(m.stability.spacing_rel_spread, 2),
+        if m.stable { "stable" } else { "UNSTABLE" }
+    )
+}
+
+fn extent(cracks: &[CrackEvent]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for c in cracks {
+        lo[0] = lo[0].min(c.x_m);
+        lo[1] = lo[1].min(c.y_m);
+        hi[0] = hi[0].max(c.x_m);
+        hi[1] = hi[1].max(c.y_m);
+    }
+    if !(lo[0] < hi[0] && lo[1] < hi[1]) {
+        return ([-1.0, -1.0], [1.0, 1.0]);
+    }
+    (lo, hi)
+}
