@@ -177,3 +177,36 @@ offset_m = 0.1
         "{e:#}"
     );
 }
+
+#[test]
+fn dataset_rows_are_replaced_by_id_and_parse_back() {
+    use riedel::cli::sim::shear_box::upsert_dataset;
+    use riedel::dataset::{Material, Method, Record, parse_csv};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dem_generated.csv");
+    let rec = |id: &str, omega_deg: f64| Record {
+        id: id.into(),
+        source: "riedel_dem".into(),
+        material: Material::Dem,
+        method: Method::Simulated,
+        mode: Mode::Transtension,
+        mode_angle: 20f64.to_radians(),
+        thickness: Some(100.0),
+        spacing: Some(250.0),
+        length_unit: Some("m".into()),
+        s_over_t: 2.5,
+        omega: omega_deg.to_radians(),
+        omega_sd: Some(3f64.to_radians()),
+        s_over_t_sd: Some(0.2),
+        note: "config x.toml sha256 0123".into(),
+    };
+    upsert_dataset(&path, rec("TT_20", 30.0)).unwrap();
+    upsert_dataset(&path, rec("PSS_Tref", 38.0)).unwrap();
+    upsert_dataset(&path, rec("TT_20", 31.0)).unwrap();
+    let set = parse_csv(&std::fs::read(&path).unwrap(), "dem_generated.csv").unwrap();
+    assert_eq!(set.len(), 2);
+    let tt = set.records.iter().find(|r| r.id == "TT_20").unwrap();
+    assert!((tt.omega.to_degrees() - 31.0).abs() < 1e-9);
+    assert!((tt.s_over_t - 2.5).abs() < 1e-12);
+    assert_eq!(tt.method, Method::Simulated);
+}

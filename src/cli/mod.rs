@@ -11,6 +11,7 @@ pub mod invert;
 pub mod measure;
 pub mod report;
 pub mod sim;
+pub mod sweep;
 pub mod thickness;
 
 /// Brittle-layer thickness from en-echelon (Riedel) fractures.
@@ -38,6 +39,8 @@ enum Command {
     Sim(sim::SimArgs),
     /// Measure ω and S again on a shear-box run, or on a Yade crack file.
     Measure(measure::MeasureArgs),
+    /// Run several shear-box configs; compare with the paper's Table 2; Figure 7.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Options shared by every subcommand.
@@ -80,6 +83,7 @@ pub fn main() -> ExitCode {
         Command::Invert(a) => invert::run(a, g),
         Command::Sim(a) => sim::run(a, g),
         Command::Measure(a) => measure::run(a, g),
+        Command::Sweep(a) => sweep::run(a, g),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,10 +11,12 @@ use super::Global;
 use super::data::{default_datasets, load_all};
 use super::fit::{fit_with_bootstrap, print_summary, with_threads, write_fit};
 use super::invert::{load_catalogue, summary_table, write_invert_outputs};
+use super::sweep::{sweep, write_tables};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_catalogue};
 use crate::io::write_string_atomic;
+use crate::report::fig7::DEFAULT_POISSON;
 use crate::report::tables::{NamedFit, fit_summary_csv};
 
 /// Arguments of `riedel report`.
@@ -35,13 +37,64 @@ pub struct ReportArgs {
     /// Monte-Carlo samples per system of the thickness inversion.
     #[arg(long, default_value_t = BandOptions::default().n_samples)]
     pub samples: usize,
+    /// Folder of the shear-box configs the report runs (quick resolution), relative to ROOT.
+    #[arg(long, default_value = "sims/quick")]
+    pub dem_configs: PathBuf,
+    /// Skip the shear-box runs (the refit then uses the dataset files only).
+    #[arg(long)]
+    pub no_dem: bool,
+}
+
+/// Run the report's shear-box configs (every `*.toml` of `dir`, in name order) into
+/// ROOT/sims/out/quick; write their comparison with Table 2, Figure 7 and top views into
+/// `reports/dem_quick/`; return the points of the stable measurements, marked as quick.
+fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
+    let dir = a.root.join(&a.dem_configs);
+    let mut configs: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| anyhow::anyhow!("cannot list {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    configs.sort();
+    let out_root = a.root.join("sims/out/quick");
+    let swept = with_threads(a.threads, || sweep(&configs, &out_root, false, None, &g))??;
+    let quick = reports.join("dem_quick");
+    let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
+    let runs: Vec<_> = swept.iter().map(|s| s.run.clone()).collect();
+    write_tables(&runs, &table2, DEFAULT_POISSON, &quick)?;
+    let mut set = EchelonSet::default();
+    for s in &swept {
+        let svg = std::fs::read_to_string(s.out.join("topview.svg"))?;
+        write_string_atomic(&quick.join(format!("topview_{}.svg", s.run.id)), &svg)?;
+        match &s.record {
+            Ok(r) => {
+                let mut r = r.clone();
+                r.id = format!("quick:{}", r.id);
+                r.source = "riedel_dem_quick".into();
+                set.records.push(r);
+            }
+            Err(why) => g.info(format!("{}: quick point not used: {why}", s.run.id)),
+        }
+    }
+    set.origins
+        .push(format!("{} (quick shear-box runs)", dir.display()));
+    Ok(set)
 }
 
 /// Run `riedel report`.
 pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let fits_dir = a.root.join("fits");
     let reports = a.root.join("reports");
-    let set = load_all(&default_datasets(&a.root)?)?;
+    let files = load_all(&default_datasets(&a.root)?)?;
+    let mut set = files.clone();
+    if !a.no_dem {
+        let quick = quick_dem(&a, &reports, g)?;
+        g.info(format!(
+            "{} quick shear-box points added to the refit",
+            quick.len()
+        ));
+        set.extend(quick);
+    }
     g.info(format!(
         "{} points from {}",
         set.len(),
@@ -74,6 +127,11 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let text = serde_json::to_string_pretty(&fixed)?;
     write_string_atomic(&fits_dir.join("d_fixed.json"), &text)?;
 
+    // 3. How the new points change the refit: the same fit on the files alone (Table 2, and
+    //    datasets/dem_generated.csv when present), without the report's quick runs.
+    let base = with_threads(a.threads, || {
+        fit_with_bootstrap(&files, &all_free, &boot, g)
+    })??;
     let fits = [
         NamedFit {
             name: "all_free",
@@ -82,6 +140,10 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
         NamedFit {
             name: "d_fixed",
             fit: &fixed,
+        },
+        NamedFit {
+            name: "all_free_dataset_files_only",
+            fit: &base,
         },
     ];
     write_string_atomic(
@@ -92,7 +154,25 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
         &reports.join("fit_points.csv"),
         &records_to_csv(&set.records),
     )?;
-    write_string_atomic(&reports.join("notes.md"), &notes(&set, &main, &fixed))?;
+    let mut text = notes(&set, &main, &fixed);
+    let n_new = set.len() - files.len();
+    let bp = base.params;
+    let _ = writeln!(
+        text,
+        "\n## What the report's shear-box runs change\n\n{n_new} quick-resolution point(s) from `{}` were added to the refit \
+         (ids `quick:…`, source `riedel_dem_quick`; see `dem_quick/table2_dem_vs_paper.csv` and the top views there). \
+         Without them ({} points from the dataset files): a = {:.4}, b = {:.4}, c = {:.4}, d = {:.4}, RSS {:.6}. \
+         Quick runs are for the pipeline, not for the science: the standard-resolution runs are `sims/table2/*.toml` \
+         (`riedel sweep`), whose stable points go to `datasets/dem_generated.csv`.",
+        a.dem_configs.display(),
+        files.len(),
+        bp.a,
+        bp.b,
+        bp.c,
+        bp.d,
+        base.rss
+    );
+    write_string_atomic(&reports.join("notes.md"), &text)?;
     g.info(format!("wrote {}", list_outputs(&reports, &fits_dir)));
 
     // 3. Thickness inversion of the catalogue: with the published law (reproduces the paper's

@@ -404,7 +404,7 @@ pub fn build_sim(cfg: &SimConfig, pk: Packing) -> Result<Sim, DemError> {
 }
 
 /// Figures of any run: size, time step, cost. Flattened into each experiment's `summary.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunStats {
     /// The config file.
     pub config: String,

@@ -4,7 +4,7 @@
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use serde::Serialize;
 
 use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, step_bar};
@@ -174,6 +174,143 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
     Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
 }
 
+/// First 16 hex digits of the SHA-256 of the config file.
+pub fn config_sha256(config: &Path) -> Result<String> {
+    use sha2::Digest;
+    let text = std::fs::read(config)?;
+    let h = sha2::Sha256::digest(&text);
+    Ok(h.iter().take(8).map(|b| format!("{b:02x}")).collect())
+}
+
+/// After the measurement: `measure_series.csv` (the measurement at each progress offset),
+/// `topview.svg`, the dataset row, and `summary.json`.
+#[allow(clippy::too_many_arguments)]
+pub fn finish(
+    summary: &mut ShearBoxSummary,
+    cracks: &[CrackEvent],
+    progress_offsets_m: &[f64],
+    cfg: &SimConfig,
+    stem: &str,
+    out: &Path,
+    dataset: Option<&Path>,
+    g: &Global,
+) -> Result<()> {
+    let offsets: Vec<f64> = progress_offsets_m
+        .iter()
+        .copied()
+        .filter(|o| *o > 0.0)
+        .collect();
+    let series = shear_box::measure_series(
+        cracks,
+        summary.measurement.layer,
+        summary.result.drive_start_s,
+        summary.spec.speed_m_s,
+        &offsets,
+        &cfg.measure,
+    )?;
+    write_atomic(&out.join("measure_series.csv"), &csv_bytes(series.iter())?)?;
+    let title = format!(
+        "{stem}: cracks up to offset {:.2} % of T, top slab",
+        100.0 * summary.measurement.at_offset_over_t
+    );
+    write_string_atomic(&out.join("topview.svg"), &topview(summary, cracks, &title)?)?;
+    summary.dataset_note = None;
+    if let Some(path) = dataset {
+        match dataset_record(summary, stem) {
+            Ok(rec) => {
+                upsert_dataset(path, rec)?;
+                g.info(format!("{stem}: point added to {}", path.display()));
+            }
+            Err(why) => {
+                g.info(format!(
+                    "{stem}: point NOT added to {}: {why}",
+                    path.display()
+                ));
+                summary.dataset_note = Some(why);
+            }
+        }
+    }
+    write_string_atomic(
+        &out.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    g.info(format!(
+        "{stem}: {}",
+        crate::cli::measure::summary_line(&summary.measurement)
+    ));
+    Ok(())
+}
+
+/// What `summary.json` keeps of a run, read back for a new measurement.
+#[derive(Debug, Clone, serde::Deserialize)]
+struct StoredRun {
+    #[serde(flatten)]
+    stats: RunStats,
+    spec: ShearBoxSpec,
+    setup: ShearBoxSetup,
+    result: ShearBoxResult,
+}
+
+/// Measure a finished run in `out` again (its `summary.json`, `cracks.csv` and `progress.csv`)
+/// with the config's `[measure]` options and offset, and rewrite its measurement outputs.
+pub fn remeasure(
+    cfg: &SimConfig,
+    spec: &ShearBoxSpec,
+    config: &Path,
+    stem: &str,
+    out: &Path,
+    dataset: Option<&Path>,
+    g: &Global,
+) -> Result<ShearBoxSummary> {
+    let sp = out.join("summary.json");
+    let text =
+        std::fs::read_to_string(&sp).with_context(|| format!("cannot read {}", sp.display()))?;
+    let stored: StoredRun = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a shear-box summary", sp.display()))?;
+    let same = ShearBoxSpec {
+        measure_at_offset_m: spec.measure_at_offset_m,
+        ..stored.spec
+    };
+    anyhow::ensure!(
+        same == *spec,
+        "{} was made with another drive than {} sets (run it again): {:?} vs {:?}",
+        sp.display(),
+        config.display(),
+        stored.spec,
+        spec
+    );
+    let cracks = crate::cli::measure::read_cracks_csv(&out.join("cracks.csv"))?;
+    let pp = out.join("progress.csv");
+    let mut offsets = Vec::new();
+    let mut r =
+        csv::Reader::from_path(&pp).with_context(|| format!("cannot read {}", pp.display()))?;
+    for row in r.deserialize::<std::collections::HashMap<String, String>>() {
+        let row = row.with_context(|| format!("{}: bad row", pp.display()))?;
+        if let Some(o) = row.get("offset_m").and_then(|v| v.parse::<f64>().ok()) {
+            offsets.push(o);
+        }
+    }
+    let measurement = shear_box::measure_run(
+        &cracks,
+        shear_box::layer_of(&stored.setup),
+        stored.result.drive_start_s,
+        spec.speed_m_s,
+        spec.measure_offset_m().min(stored.result.offset_m),
+        &cfg.measure,
+    )?;
+    let mut summary = ShearBoxSummary {
+        stats: stored.stats,
+        spec: *spec,
+        setup: stored.setup,
+        result: stored.result,
+        measurement,
+        config_sha256: config_sha256(config)?,
+        dataset_note: None,
+    };
+    finish(&mut summary, &cracks, &offsets, cfg, stem, out, dataset, g)?;
+    Ok(summary)
+}
+
 /// Run and write the outputs into `out`; add the point to `dataset` when given.
 #[allow(clippy::too_many_arguments)]
 pub fn run_and_write(
@@ -222,71 +359,13 @@ pub fn run_and_write(
     if let Some(e) = vtk_err {
         return Err(e.context("writing a VTK snapshot"));
     }
-    {
-        use sha2::Digest;
-        let text = std::fs::read(config)?;
-        let h = sha2::Sha256::digest(&text);
-        summary.config_sha256 = h.iter().take(8).map(|b| format!("{b:02x}")).collect();
-    }
-    let offsets: Vec<f64> = progress
-        .iter()
-        .map(|p| p.offset_m)
-        .filter(|o| *o > 0.0)
-        .collect();
-    let series = shear_box::measure_series(
-        &cracks,
-        summary.measurement.layer,
-        summary.result.drive_start_s,
-        spec.speed_m_s,
-        &offsets,
-        &cfg.measure,
-    )?;
+    summary.config_sha256 = config_sha256(config)?;
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;
-    write_atomic(&out.join("measure_series.csv"), &csv_bytes(series.iter())?)?;
     write_atomic(&out.join("cracks.csv"), &csv_bytes(cracks.iter())?)?;
     super::write_final_vtk(cfg, out, &sim, &cracks)?;
-    let title = format!(
-        "{stem}: cracks up to offset {:.2} % of T, top slab",
-        100.0 * summary.measurement.at_offset_over_t
-    );
-    write_string_atomic(
-        &out.join("topview.svg"),
-        &topview(&summary, &cracks, &title)?,
-    )?;
-    if let Some(path) = dataset {
-        match dataset_record(&summary, stem) {
-            Ok(rec) => {
-                upsert_dataset(path, rec)?;
-                g.info(format!("{stem}: point added to {}", path.display()));
-            }
-            Err(why) => {
-                g.info(format!(
-                    "{stem}: point NOT added to {}: {why}",
-                    path.display()
-                ));
-                summary.dataset_note = Some(why);
-            }
-        }
-    }
-    write_string_atomic(
-        &out.join("summary.json"),
-        &(serde_json::to_string_pretty(&summary)? + "\n"),
-    )?;
+    let offsets: Vec<f64> = progress.iter().map(|p| p.offset_m).collect();
+    finish(&mut summary, &cracks, &offsets, cfg, stem, out, dataset, g)?;
     let (s, r) = (&summary.stats, &summary.result);
-    let m = &summary.measurement.measurement;
-    let opt = |v: Option<f64>, d: usize| {
-        v.map(|x| format!("{x:.d$}"))
-            .unwrap_or_else(|| "n/a".into())
-    };
-    g.info(format!(
-        "{stem}: ω = {} ± {}°, S/T = {} ± {} ({} fractures, {}stable)",
-        opt(m.omega_mean_deg, 1),
-        opt(m.omega_sd_deg, 1),
-        opt(m.s_over_t_mean, 2),
-        opt(m.s_over_t_sd, 2),
-        m.n_fractures,
-        if summary.measurement.stable { "" } else { "UN" }
-    ));
     g.info(format!(
         "{stem}: {} particles, {} bonds ({} cut by the notch), {} steps in {:.1} s ({:.1} ns per bond-step wall, {} threads)\n  offset {:.3} m = {:.2} % of T, cracks {} tensile / {} shear → {}",
         s.particles,

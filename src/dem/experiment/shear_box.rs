@@ -186,7 +186,7 @@ impl ShearBoxSpec {
 }
 
 /// The box as set up: geometry measured on the packing, groups, notch, quasi-static figures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShearBoxSetup {
     /// Lower corner of the sphere surfaces (x, y, z) [m].
     pub lower_m: V3,
@@ -248,7 +248,7 @@ pub struct Progress {
 }
 
 /// What a run ended with.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ShearBoxResult {
     /// Steps run, settling included [-].
     pub steps: u64,

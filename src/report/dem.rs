@@ -1,0 +1,200 @@
+//! Shear-box runs against the paper: `table2_dem_vs_paper.csv` and the points of Figure 7.
+
+use serde::Serialize;
+
+use super::fig7::Fig7Point;
+use crate::dataset::{EchelonSet, Mode};
+
+/// What one shear-box run measured, as the tables need it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemRun {
+    /// Run id (the config's stem, e.g. `TT_20`, the paper's Table 2 id).
+    pub id: String,
+    /// Loading mode.
+    pub mode: Mode,
+    /// Tilt θ_D or θ_C [deg].
+    pub theta_deg: f64,
+    /// Thickness factor k = T/T_ref, when the box was generated in the paper's proportions [-].
+    pub thickness_k: Option<f64>,
+    /// Layer thickness T [m].
+    pub thickness_m: f64,
+    /// Mean particle diameters across T [-].
+    pub diameters_across_t: f64,
+    /// Particles [-].
+    pub particles: usize,
+    /// Offset at which ω and S were measured, over T [-].
+    pub offset_over_t: f64,
+    /// ω mean [deg] (its magnitude: the paper's ω is unsigned).
+    pub omega_deg: Option<f64>,
+    /// ω sd [deg].
+    pub omega_sd_deg: Option<f64>,
+    /// S/T mean [-].
+    pub s_over_t: Option<f64>,
+    /// S/T sd [-].
+    pub s_over_t_sd: Option<f64>,
+    /// Fractures kept [-].
+    pub n_fractures: usize,
+    /// Whether the measurement passed its stability check.
+    pub stable: bool,
+    /// Wall time of the stepping [s].
+    pub wall_s: f64,
+}
+
+/// One row of `table2_dem_vs_paper.csv`: our run beside the paper's of the same id.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComparisonRow {
+    /// Run id.
+    pub id: String,
+    /// Loading mode.
+    pub mode: Mode,
+    /// Tilt [deg].
+    pub theta_deg: f64,
+    /// T/T_ref [-].
+    pub thickness_k: Option<f64>,
+    /// Resolution, diameters across T [-].
+    pub diameters_across_t: f64,
+    /// Particles [-].
+    pub particles: usize,
+    /// Offset of the measurement over T [-].
+    pub offset_over_t: f64,
+    /// Our ω [deg].
+    pub omega_deg: Option<f64>,
+    /// Our ω sd [deg].
+    pub omega_sd_deg: Option<f64>,
+    /// Our S/T [-].
+    pub s_over_t: Option<f64>,
+    /// Our S/T sd [-].
+    pub s_over_t_sd: Option<f64>,
+    /// Fractures we kept [-].
+    pub n_fractures: usize,
+    /// Our measurement passed its stability check.
+    pub stable: bool,
+    /// The paper's ω (Table 2) [deg].
+    pub paper_omega_deg: Option<f64>,
+    /// The paper's S/T (Table 2, S over T in T_ref units) [-].
+    pub paper_s_over_t: Option<f64>,
+    /// Ours − paper's ω [deg].
+    pub d_omega_deg: Option<f64>,
+    /// Our S/T over the paper's [-].
+    pub s_over_t_ratio: Option<f64>,
+    /// Wall time of our run [s].
+    pub wall_s: f64,
+}
+
+/// Join runs with the paper's Table 2 by id (runs without a Table 2 row keep empty paper columns).
+pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<ComparisonRow> {
+    runs.iter()
+        .map(|r| {
+            let p = table2.records.iter().find(|p| p.id == r.id);
+            let pw = p.map(|p| p.omega.to_degrees());
+            let ps = p.map(|p| p.s_over_t);
+            ComparisonRow {
+                id: r.id.clone(),
+                mode: r.mode,
+                theta_deg: r.theta_deg,
+                thickness_k: r.thickness_k,
+                diameters_across_t: r.diameters_across_t,
+                particles: r.particles,
+                offset_over_t: r.offset_over_t,
+                omega_deg: r.omega_deg,
+                omega_sd_deg: r.omega_sd_deg,
+                s_over_t: r.s_over_t,
+                s_over_t_sd: r.s_over_t_sd,
+                n_fractures: r.n_fractures,
+                stable: r.stable,
+                paper_omega_deg: pw,
+                paper_s_over_t: ps,
+                d_omega_deg: r.omega_deg.zip(pw).map(|(a, b)| a - b),
+                s_over_t_ratio: r.s_over_t.zip(ps).map(|(a, b)| a / b),
+                wall_s: r.wall_s,
+            }
+        })
+        .collect()
+}
+
+/// Figure 7's points: the paper's transtension rows of Table 2 and our transtension runs with a
+/// measured ω, for Poisson's ratio `nu` [-].
+pub fn fig7_points(runs: &[DemRun], table2: &EchelonSet, nu: f64) -> Vec<Fig7Point> {
+    let mut v: Vec<Fig7Point> = table2
+        .records
+        .iter()
+        .filter(|p| p.mode == Mode::Transtension)
+        .map(|p| {
+            Fig7Point::new(
+                &p.id,
+                "Table 2 (paper)",
+                p.mode_angle.to_degrees(),
+                p.omega.to_degrees(),
+                p.omega_sd.map(f64::to_degrees),
+                nu,
+            )
+        })
+        .collect();
+    v.extend(
+        runs.iter()
+            .filter(|r| r.mode == Mode::Transtension)
+            .filter_map(|r| {
+                r.omega_deg.map(|w| {
+                    Fig7Point::new(&r.id, "riedel DEM", r.theta_deg, w, r.omega_sd_deg, nu)
+                })
+            }),
+    );
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::parse_csv;
+
+    fn run(id: &str, mode: Mode, theta: f64, w: Option<f64>, st: Option<f64>) -> DemRun {
+        DemRun {
+            id: id.into(),
+            mode,
+            theta_deg: theta,
+            thickness_k: Some(1.0),
+            thickness_m: 100.0,
+            diameters_across_t: 10.0,
+            particles: 1000,
+            offset_over_t: 0.005,
+            omega_deg: w,
+            omega_sd_deg: None,
+            s_over_t: st,
+            s_over_t_sd: None,
+            n_fractures: 4,
+            stable: true,
+            wall_s: 1.0,
+        }
+    }
+
+    #[test]
+    fn runs_are_joined_with_table2_by_id() {
+        let t2 = parse_csv(
+            include_bytes!("../../datasets/dem_donze2021_table2.csv"),
+            "table2",
+        )
+        .unwrap();
+        let rows = compare_with_table2(
+            &[
+                run("PSS_Tref", Mode::Pss, 0.0, Some(40.0), Some(2.4)),
+                run("mine", Mode::Pss, 0.0, None, None),
+            ],
+            &t2,
+        );
+        // PSS_Tref: ω 38°, S = 3.2 T_ref, T = 1 T_ref
+        assert_eq!(rows[0].paper_omega_deg.map(|w| w.round()), Some(38.0));
+        assert!((rows[0].paper_s_over_t.unwrap() - 3.2).abs() < 1e-12);
+        assert!((rows[0].d_omega_deg.unwrap() - 2.0).abs() < 1e-9);
+        assert!((rows[0].s_over_t_ratio.unwrap() - 0.75).abs() < 1e-12);
+        assert_eq!(rows[1].paper_omega_deg, None);
+        assert_eq!(rows[1].d_omega_deg, None);
+        let pts = fig7_points(
+            &[run("TT_20", Mode::Transtension, 20.0, Some(30.0), None)],
+            &t2,
+            0.25,
+        );
+        // three transtension rows of Table 2 and ours
+        assert_eq!(pts.len(), 4);
+        assert_eq!(pts.iter().filter(|p| p.source == "riedel DEM").count(), 1);
+    }
+}
