@@ -12,7 +12,14 @@
 //! For a dextral box, tension cracks (σ₁ at 45° in simple shear) and synthetic Riedels lie at
 //! positive ω; a sinistral box gives negative ω. Strikes are axes: ω ∈ (−90°, 90°].
 //!
-//! # Steps of [`measure`]
+//! # Methods
+//! [`measure`] dispatches on [`MeasureOptions::method`]:
+//! - [`MeasureMethod::Spectral`] (default): a periodogram over (ω, S) of the selected cracks
+//!   (module [`spectral`]), robust to a uniform background; the fractures are then read off the
+//!   peak's phase. See [`spectral`] for the statistic and its significance.
+//! - [`MeasureMethod::Dbscan`]: the steps below.
+//!
+//! # Steps of the DBSCAN method
 //! ```text
 //! 1. select     z ≥ top_z − slab,  |x| ≤ band,  step ≤ max_step   (finite x, y only)
 //! 2. cluster    DBSCAN in (x, y), eps = link_m, min_points        (cell list, O(n))
@@ -25,11 +32,13 @@
 //! ```
 
 pub mod dbscan;
+pub mod spectral;
 
 use serde::{Deserialize, Serialize};
 
 use super::cracks::{CrackEvent, CrackKind};
 use super::error::{DemError, non_negative, positive};
+pub use spectral::SpectralPeak;
 
 /// Default top-slab depth as a fraction of the layer thickness T [-].
 pub const DEFAULT_SLAB_FRACTION: f64 = 0.25;
@@ -42,6 +51,17 @@ pub const DEFAULT_MIN_LENGTH_FRACTION: f64 = 0.5;
 /// Below this |ω| a fracture is taken as parallel to the fault: its crossing of x = 0 is not
 /// defined and it takes no part in the spacing [deg].
 pub const MIN_CROSSING_DEG: f64 = 5.0;
+
+/// How [`measure`] finds the fractures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeasureMethod {
+    /// Periodogram over strike and spacing, fractures read off its peak (robust to background).
+    #[default]
+    Spectral,
+    /// DBSCAN clusters in (x, y) with a PCA line each (fails when the background percolates).
+    Dbscan,
+}
 
 /// The layer whose surface is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -71,6 +91,8 @@ impl Layer {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeasureOptions {
+    /// `"spectral"` or `"dbscan"`. Default spectral.
+    pub method: MeasureMethod,
     /// Depth of the top slab below the surface: cracks with z ≥ top_z − slab are used [m].
     /// Default `None` = 0.25·T.
     pub slab_m: Option<f64>,
@@ -92,8 +114,27 @@ pub struct MeasureOptions {
     /// (a disc gives 1, a uniform segment of length l and width w gives l/(√12·w)). Default 3.
     pub min_elongation: f64,
     /// The spacing is measured between the "longer" fractures: those of length ≥ this fraction
-    /// of the longest one of the same sense [-], in [0, 1]. Default 0.5.
+    /// of the longest one of the same sense [-], in [0, 1]. Default 0.5. DBSCAN only (the
+    /// spectral method takes one fracture per period, see `docs/dem.md`).
     pub longer_fraction: f64,
+    /// Spectral: step of the strike grid over ±[5°, 85°] [deg]. Default 0.5.
+    pub omega_step_deg: f64,
+    /// Spectral: smallest spacing scanned [m]. Default `None` = 0.3·T.
+    pub s_min_m: Option<f64>,
+    /// Spectral: largest spacing scanned [m], never above half the selected cracks' y-extent
+    /// (two periods must fit). Default `None` = that half extent.
+    pub s_max_m: Option<f64>,
+    /// Spectral: bin across strike for the fractures' positions [m]; a fracture's strip is
+    /// ±2 bins wide and its extent is read in bins of 4 along strike. Default `None` = the
+    /// median crack size ½(Ra + Rb) of the selected cracks.
+    pub bin_m: Option<f64>,
+    /// Spectral: the peak is significant, and fractures are extracted, when its false-alarm
+    /// probability is at most this [-], in (0, 1]. Default 0.01.
+    pub max_false_alarm: f64,
+    /// Spectral: a multiple k·S of the maximum's spacing S (k = 2…8) is taken as the
+    /// fundamental when its power is at least this fraction of the maximum's [-], in (0, 1].
+    /// Default 0.5.
+    pub harmonic_ratio: f64,
 }
 
 impl Default for MeasureOptions {
@@ -108,6 +149,13 @@ impl Default for MeasureOptions {
             min_length_m: None,
             min_elongation: 3.0,
             longer_fraction: 0.5,
+            method: MeasureMethod::Spectral,
+            omega_step_deg: 0.5,
+            s_min_m: None,
+            s_max_m: None,
+            bin_m: None,
+            max_false_alarm: 0.01,
+            harmonic_ratio: 0.5,
         }
     }
 }
@@ -155,6 +203,42 @@ impl MeasureOptions {
                 "must be in [0, 1]",
             ));
         }
+        if !(self.omega_step_deg.is_finite()
+            && self.omega_step_deg > 0.0
+            && self.omega_step_deg <= 10.0)
+        {
+            return Err(DemError::invalid(
+                "measure.omega_step_deg",
+                self.omega_step_deg,
+                "must be in (0, 10]",
+            ));
+        }
+        if let Some(v) = self.s_min_m {
+            positive("measure.s_min_m", v)?;
+        }
+        if let Some(v) = self.s_max_m {
+            positive("measure.s_max_m", v)?;
+            if let Some(lo) = self.s_min_m
+                && v <= lo
+            {
+                return Err(DemError::invalid(
+                    "measure.s_max_m",
+                    v,
+                    format!("must be > measure.s_min_m = {lo}"),
+                ));
+            }
+        }
+        if let Some(v) = self.bin_m {
+            positive("measure.bin_m", v)?;
+        }
+        for (name, v) in [
+            ("measure.max_false_alarm", self.max_false_alarm),
+            ("measure.harmonic_ratio", self.harmonic_ratio),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 1.0) {
+                return Err(DemError::invalid(name, v, "must be in (0, 1]"));
+            }
+        }
         Ok(())
     }
 
@@ -177,10 +261,11 @@ impl MeasureOptions {
     }
 }
 
-/// One fitted fracture (a DBSCAN cluster with its principal axis).
+/// One fitted fracture (a DBSCAN cluster, or the cracks of one period of the spectral peak,
+/// with its principal axis).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Fracture {
-    /// Cluster id in the DBSCAN labelling [-].
+    /// Cluster id in the DBSCAN labelling, or the index of the period in u (spectral) [-].
     pub cluster: u32,
     /// Number of cracks in the cluster [-].
     pub n_cracks: usize,
@@ -209,7 +294,8 @@ pub struct Fracture {
     pub x1_m: f64,
     /// The other end of the fitted segment, y [m].
     pub y1_m: f64,
-    /// Passed the min_cracks / min_length / min_elongation criteria.
+    /// Passed the min_cracks / min_length / min_elongation criteria (spectral: min_cracks,
+    /// min_length and an excess over the neighbouring strips ≥ 3 √(their count + 1)).
     pub kept: bool,
     /// Among the "longer" fractures of the dominant sense used for the spacing.
     pub longer: bool,
@@ -218,13 +304,16 @@ pub struct Fracture {
 /// Everything [`measure`] found. Values that cannot be computed are `None`, never NaN.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measurement {
+    /// Method used.
+    pub method: MeasureMethod,
     /// Layer thickness T used for S/T and the defaults [m].
     pub thickness_m: f64,
     /// Top-slab depth used [m].
     pub slab_m: f64,
     /// Band half-width used [m].
     pub band_m: f64,
-    /// Link distance used [m]; `None` when no crack was selected and none was given.
+    /// Link distance used [m]; `None` when no crack was selected and none was given, and
+    /// always with the spectral method.
     pub link_m: Option<f64>,
     /// Minimum fracture length used [m].
     pub min_length_m: f64,
@@ -238,9 +327,9 @@ pub struct Measurement {
     /// background here): when it nears `min_points` the background makes core points and
     /// DBSCAN percolates (raise `min_points` or lower the link). `None` without a link or area.
     pub uniform_neighbours: Option<f64>,
-    /// DBSCAN clusters [-].
+    /// DBSCAN clusters, or spectral candidate fractures (periods with a populated run) [-].
     pub n_clusters: usize,
-    /// Selected cracks left as noise by DBSCAN [-].
+    /// Selected cracks in no (kept, for spectral) fracture [-].
     pub n_noise: usize,
     /// Fractures kept [-].
     pub n_fractures: usize,
@@ -255,6 +344,7 @@ pub struct Measurement {
     /// Longer fractures of the dominant sense, those that define the spacing [-].
     pub n_longer: usize,
     /// Mean spacing along y between successive longer fractures [m]; `None` with < 2.
+    /// Spectral: successive kept fractures, each difference divided by the periods it spans.
     pub spacing_mean_m: Option<f64>,
     /// Sample standard deviation of the spacings [m]; `None` with fewer than 2 spacings.
     pub spacing_sd_m: Option<f64>,
@@ -264,8 +354,12 @@ pub struct Measurement {
     pub s_over_t_mean: Option<f64>,
     /// Standard deviation of S/T [-].
     pub s_over_t_sd: Option<f64>,
-    /// Every cluster with at least 2 cracks, fitted, kept or not, in cluster order.
+    /// Every cluster with at least 2 cracks (spectral: every candidate), fitted, kept or not,
+    /// in cluster order.
     pub fractures: Vec<Fracture>,
+    /// Spectral: the periodogram's peak (`None` with DBSCAN or too few cracks). ω and S above
+    /// are always the fractures' statistics; this is the field-wide estimate.
+    pub spectral: Option<SpectralPeak>,
 }
 
 impl Measurement {
@@ -295,40 +389,56 @@ pub fn measure(
     layer.validate()?;
     opts.validate()?;
     let used: Vec<&CrackEvent> = cracks.iter().filter(|c| selected(c, layer, opts)).collect();
-    let link_m = opts.link_m.or_else(|| {
-        median(
-            used.iter()
-                .map(|c| c.size_m)
-                .filter(|s| s.is_finite() && *s > 0.0),
-        )
-        .map(|m| DEFAULT_LINK_FACTOR * m)
-    });
     let points: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
-    let clusters = match link_m {
-        Some(eps) if !points.is_empty() => dbscan::dbscan(&points, eps, opts.min_points),
-        _ => dbscan::Clusters {
-            labels: vec![None; points.len()],
-            n_clusters: 0,
-        },
-    };
-    let mut members: Vec<Vec<usize>> = vec![Vec::new(); clusters.n_clusters];
-    for (i, l) in clusters.labels.iter().enumerate() {
-        if let Some(l) = l {
-            members[*l as usize].push(i);
-        }
-    }
     let min_length = opts.min_length_for(layer);
-    let mut fractures: Vec<Fracture> = members
-        .iter()
-        .enumerate()
-        .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used))
-        .map(|mut f| {
-            f.kept = f.n_cracks >= opts.min_cracks
-                && f.length_m >= min_length
-                && f.elongation >= opts.min_elongation;
-            f
-        })
-        .collect();
+    let (link_m, n_clusters, n_noise, mut fractures, spectral) = match opts.method {
+        MeasureMethod::Dbscan => {
+            let link_m = opts.link_m.or_else(|| {
+                median(
+                    used.iter()
+                        .map(|c| c.size_m)
+                        .filter(|s| s.is_finite() && *s > 0.0),
+                )
+                .map(|m| DEFAULT_LINK_FACTOR * m)
+            });
+            let clusters = match link_m {
+                Some(eps) if !points.is_empty() => dbscan::dbscan(&points, eps, opts.min_points),
+                _ => dbscan::Clusters {
+                    labels: vec![None; points.len()],
+                    n_clusters: 0,
+                },
+            };
+            let mut members: Vec<Vec<usize>> = vec![Vec::new(); clusters.n_clusters];
+            for (i, l) in clusters.labels.iter().enumerate() {
+                if let Some(l) = l {
+                    members[*l as usize].push(i);
+                }
+            }
+            let fractures: Vec<Fracture> = members
+                .iter()
+                .enumerate()
+                .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used))
+                .map(|mut f| {
+                    f.kept = f.n_cracks >= opts.min_cracks
+                        && f.length_m >= min_length
+                        && f.elongation >= opts.min_elongation;
+                    f
+                })
+                .collect();
+            let n_noise = clusters.labels.iter().filter(|l| l.is_none()).count();
+            (link_m, clusters.n_clusters, n_noise, fractures, None)
+        }
+        MeasureMethod::Spectral => {
+            let r = spectral::run(&used, layer, opts);
+            (
+                None,
+                r.n_candidates,
+                used.len() - r.n_in_fractures,
+                r.fractures,
+                r.peak,
+            )
+        }
+    };
 
     let omegas: Vec<f64> = fractures
         .iter()
@@ -353,16 +463,36 @@ pub fn measure(
         .filter(|f| same_sense(f))
         .map(|f| f.length_m)
         .fold(0.0, f64::max);
+    // Spectral: one fracture per period of the peak, so arrested short fractures between the
+    // long ones are not among them and every kept fracture of the sense counts; its cluster id
+    // is its period index, and a spacing is Δy over the periods it spans (a missing fracture
+    // does not double it). DBSCAN: the longer ones, successive differences.
+    let spectral_method = opts.method == MeasureMethod::Spectral;
+    let longer_fraction = if spectral_method {
+        0.0
+    } else {
+        opts.longer_fraction
+    };
     for f in fractures.iter_mut() {
-        f.longer = same_sense(f) && f.length_m >= opts.longer_fraction * longest;
+        f.longer = same_sense(f) && f.length_m >= longer_fraction * longest;
     }
-    let mut ys: Vec<f64> = fractures
+    let mut ys: Vec<(f64, u32)> = fractures
         .iter()
         .filter(|f| f.longer)
-        .filter_map(|f| f.y_at_fault_m)
+        .filter_map(|f| f.y_at_fault_m.map(|y| (y, f.cluster)))
         .collect();
-    ys.sort_by(f64::total_cmp);
-    let spacings: Vec<f64> = ys.windows(2).map(|w| w[1] - w[0]).collect();
+    ys.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let spacings: Vec<f64> = ys
+        .windows(2)
+        .map(|w| {
+            let periods = if spectral_method {
+                w[1].1.abs_diff(w[0].1).max(1) as f64
+            } else {
+                1.0
+            };
+            (w[1].0 - w[0].0) / periods
+        })
+        .collect();
     let (spacing_mean_m, spacing_sd_m) = mean_sd(&spacings);
     let t = layer.thickness_m;
     let uniform_neighbours = link_m.and_then(|eps| {
@@ -377,6 +507,7 @@ pub fn measure(
         (area > 0.0).then(|| points.len() as f64 * std::f64::consts::PI * eps * eps / area + 1.0)
     });
     Ok(Measurement {
+        method: opts.method,
         thickness_m: t,
         slab_m: opts.slab_for(layer),
         band_m: opts.band_for(layer),
@@ -385,8 +516,8 @@ pub fn measure(
         n_cracks_in: cracks.len(),
         n_cracks_used: used.len(),
         uniform_neighbours,
-        n_clusters: clusters.n_clusters,
-        n_noise: clusters.labels.iter().filter(|l| l.is_none()).count(),
+        n_clusters,
+        n_noise,
         n_fractures: omegas.len(),
         n_positive,
         n_negative,
@@ -399,11 +530,12 @@ pub fn measure(
         s_over_t_mean: spacing_mean_m.map(|s| s / t),
         s_over_t_sd: spacing_sd_m.map(|s| s / t),
         fractures,
+        spectral,
     })
 }
 
 /// PCA line of one cluster; `None` for fewer than 2 cracks.
-fn fit_line(
+pub(crate) fn fit_line(
     id: u32,
     idx: &[usize],
     points: &[[f64; 2]],
@@ -502,7 +634,7 @@ fn mean_sd(v: &[f64]) -> (Option<f64>, Option<f64>) {
 }
 
 /// Median of finite values; `None` when empty.
-fn median(it: impl Iterator<Item = f64>) -> Option<f64> {
+pub(crate) fn median(it: impl Iterator<Item = f64>) -> Option<f64> {
     let mut v: Vec<f64> = it.collect();
     if v.is_empty() {
         return None;
@@ -519,16 +651,21 @@ fn median(it: impl Iterator<Item = f64>) -> Option<f64> {
 /// One setting of [`measure_stability`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StabilityRow {
-    /// Link distance over the base link distance [-].
+    /// Link distance over the base link distance [-] (1 with the spectral method).
     pub link_factor: f64,
-    /// The measurement at that link distance.
+    /// Slab depth over the base slab depth [-] (1 with DBSCAN).
+    pub slab_factor: f64,
+    /// Band half-width over the base band half-width [-] (1 with DBSCAN).
+    pub band_factor: f64,
+    /// The measurement at that setting.
     pub measurement: Measurement,
 }
 
-/// How much ω and S move when the link distance changes.
+/// How much ω and S move when the method's parameters change.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stability {
-    /// One row per link factor, in the order given.
+    /// One row per setting: DBSCAN, one per factor in the order given; spectral, the base
+    /// setting first, then slab × each factor ≠ 1, then band × each factor ≠ 1.
     pub rows: Vec<StabilityRow>,
     /// (max − min)/|mean| of ω over the settings [-]; `None` when a setting has no ω.
     pub omega_rel_spread: Option<f64>,
@@ -548,31 +685,49 @@ impl Stability {
     }
 }
 
-/// Link factors of the stability check, relative to the base link distance [-]: with the default
-/// link (2 median crack sizes) they are MODEL-NOTES' 1.5, 2 and 2.5 mean radii.
+/// Factors of the stability check [-]. DBSCAN: the link distance relative to the base link (with
+/// the default link, MODEL-NOTES' 1.5, 2 and 2.5 mean radii). Spectral: the slab depth and,
+/// separately, the band half-width relative to theirs.
 pub const DEFAULT_LINK_FACTORS: [f64; 3] = [0.75, 1.0, 1.25];
 
-/// Re-measure with the link distance set to each of `link_factors` × the base link distance
-/// (`base.link_m`, or its default of 2 median crack sizes of the selected cracks) and report the
-/// spread of ω and S.
+/// Re-measure at several settings of the method's own parameters and report the spread of ω and
+/// S.
+///
+/// - DBSCAN: the link distance set to each of `factors` × the base link distance (`base.link_m`,
+///   or its default of 2 median crack sizes of the selected cracks).
+/// - Spectral: the base options, then the slab depth × each factor ≠ 1 (band fixed), then the
+///   band half-width × each factor ≠ 1 (slab fixed): 5 settings for [`DEFAULT_LINK_FACTORS`].
+///   Both change which cracks are used (the background's share, the fractures' extent), which
+///   is what the periodogram depends on; its grids are fine enough not to matter.
 pub fn measure_stability(
     cracks: &[CrackEvent],
     layer: &Layer,
     base: &MeasureOptions,
-    link_factors: &[f64],
+    factors: &[f64],
 ) -> Result<Stability, DemError> {
     layer.validate()?;
     base.validate()?;
-    if link_factors.is_empty() {
+    if factors.is_empty() {
         return Err(DemError::invalid(
-            "link_factors",
+            "factors",
             "[]",
             "must hold at least one factor",
         ));
     }
-    for &f in link_factors {
-        positive("link_factors", f)?;
+    for &f in factors {
+        positive("factors", f)?;
     }
+    // (link, slab, band) factors
+    let settings: Vec<(f64, f64, f64)> = match base.method {
+        MeasureMethod::Dbscan => factors.iter().map(|&f| (f, 1.0, 1.0)).collect(),
+        MeasureMethod::Spectral => {
+            let others = factors.iter().copied().filter(|&f| f != 1.0);
+            std::iter::once((1.0, 1.0, 1.0))
+                .chain(others.clone().map(|f| (1.0, f, 1.0)))
+                .chain(others.map(|f| (1.0, 1.0, f)))
+                .collect()
+        }
+    };
     let size = median(
         cracks
             .iter()
@@ -580,18 +735,29 @@ pub fn measure_stability(
             .map(|c| c.size_m)
             .filter(|s| s.is_finite() && *s > 0.0),
     );
-    let rows = link_factors
+    let base_link = base.link_m.or(size.map(|s| DEFAULT_LINK_FACTOR * s));
+    let rows = settings
         .iter()
-        .map(|&f| {
-            let base_link = base.link_m.or(size.map(|s| DEFAULT_LINK_FACTOR * s));
-            let opts = MeasureOptions {
-                link_m: base_link.map(|l| f * l),
-                ..*base
+        .map(|&(fl, fs, fb)| {
+            let opts = match base.method {
+                MeasureMethod::Dbscan => MeasureOptions {
+                    link_m: base_link.map(|l| fl * l),
+                    ..*base
+                },
+                MeasureMethod::Spectral => MeasureOptions {
+                    slab_m: Some(fs * base.slab_for(layer)),
+                    band_m: Some(fb * base.band_for(layer)),
+                    // the bin follows the base selection, not each setting's median size
+                    bin_m: base.bin_m.or(size),
+                    ..*base
+                },
             };
             // Without a selected crack no link can be derived (`None`): the measurement is
             // empty anyway.
             measure(cracks, layer, &opts).map(|measurement| StabilityRow {
-                link_factor: f,
+                link_factor: fl,
+                slab_factor: fs,
+                band_factor: fb,
                 measurement,
             })
         })
@@ -652,6 +818,7 @@ mod tests {
         };
         let opts = MeasureOptions {
             band_m: Some(f64::INFINITY),
+            method: MeasureMethod::Dbscan,
             ..Default::default()
         };
         let m = measure(&line(dir, 40, offset_x), &layer, &opts).unwrap();

@@ -1,0 +1,554 @@
+//! The spectral measurement: a periodogram over strike ω and spacing S (a Radon-like scan),
+//! robust to a uniform background of scattered cracks.
+//!
+//! # Statistic
+//! ```text
+//! strike (sin ω, cos ω), normal (cos ω, −sin ω):  u = x·cos ω − y·sin ω   (across strike)
+//!                                                 v = x·sin ω + y·cos ω   (along strike)
+//! fractures crossing x = 0 every S along y are periodic in u with λ = S·|sin ω|
+//! wave vector  k = (cos ω, −sin ω)/λ = (|cot ω|/S, −sign ω/S)
+//! F(ω, S) = Σ_k exp(2πi·k·p_k)                      (p_k = (x_k, y_k))
+//! Z(ω, S) = F − X(k_x)·Y(k_y)/N                     X, Y: the same sums over x alone, y alone
+//! P(ω, S) = |Z|²/N
+//! ```
+//! Z removes what the marginal distributions of x and y alone predict (the band's and the
+//! field's edges, a fault-parallel damage zone, a crack density that varies along y): the null
+//! hypothesis is "x and y independent", which an oblique periodic structure breaks. Under that
+//! null P is ≈ Exp(1) for independent cracks; cracks come in clumps (one particle breaks several
+//! bonds) which scales P up, so P is divided by median(P over the grid)/ln 2 (the grid is mostly
+//! noise; the median of Exp(1) is ln 2). The false-alarm probability of the peak is
+//! 1 − (1 − exp(−P_norm))^M with M = W_x·L_y·(cot 5° − cot 85°)·(1/S_min² − 1/S_max²) the number
+//! of independent cells (resolution 1/W_x × 1/L_y) of the scanned wave-vector domain.
+//!
+//! # Speed
+//! Per angle the cracks are binned in u (bin λ_min/12, sinc(π/12) = 0.989 at the shortest λ)
+//! and in x, and the sums over the bins use the recurrence exp(2πi·f·(u₀ + b·h)) = z₀·r^b: one
+//! complex multiply-add per bin and spacing. Angles run in parallel (rayon); each angle is
+//! sequential and the results are collected in angle order, so nothing depends on the number
+//! of threads.
+
+use rayon::prelude::*;
+use serde::Serialize;
+use std::f64::consts::{LN_2, TAU};
+
+use super::{Fracture, Layer, MIN_CROSSING_DEG, MeasureOptions, fit_line, median};
+use crate::dem::cracks::CrackEvent;
+
+/// Largest |ω| scanned [deg] (a fracture nearly across the fault: λ ≈ S).
+pub const MAX_OMEGA_DEG: f64 = 85.0;
+/// Default smallest spacing scanned as a fraction of T [-].
+pub const DEFAULT_S_MIN_FRACTION: f64 = 0.3;
+/// Half-width of a fracture's strip as a multiple of the u-bin (≈ 2 median crack sizes) [-].
+pub const STRIP_BINS: f64 = 2.0;
+/// Bin along strike, for a fracture's extent, as a multiple of the u-bin [-].
+pub const ALONG_BINS: f64 = 4.0;
+/// Most bins per axis of one angle's histogram [-] (caps memory when S_min is tiny).
+const MAX_BINS: usize = 1 << 16;
+/// Most spacings scanned [-].
+const MAX_SPACINGS: usize = 1000;
+
+/// The periodogram's peak: the spectral ω and S, their power and significance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpectralPeak {
+    /// Strike of the fractures at the peak, refined [deg].
+    pub omega_deg: f64,
+    /// Spacing along y at the peak, refined [m] (the fundamental, see `harmonic`).
+    pub spacing_m: f64,
+    /// Period across strike λ = S·|sin ω| [m].
+    pub wavelength_m: f64,
+    /// Raw power |Z|²/N at the refined peak [-].
+    pub power: f64,
+    /// Median of the raw power over the grid [-] (ln 2 ≈ 0.69 for independent uniform cracks).
+    pub noise_median: f64,
+    /// Power over median/ln 2: Exp(1)-distributed under the null [-].
+    pub power_norm: f64,
+    /// Independent trials M of the scan [-].
+    pub n_trials: f64,
+    /// False-alarm probability 1 − (1 − exp(−power_norm))^M [-].
+    pub false_alarm: f64,
+    /// false_alarm ≤ `max_false_alarm`: fractures are extracted only then.
+    pub significant: bool,
+    /// The global maximum of the grid was at spacing S/harmonic [-]: 1 when it was the
+    /// fundamental, k when S = k × the maximum's spacing was kept by the harmonic rule.
+    pub harmonic: u32,
+    /// Normalised power at the global maximum of the grid (before the harmonic rule) [-].
+    pub power_norm_grid_max: f64,
+    /// Smallest spacing scanned [m].
+    pub s_min_m: f64,
+    /// Largest spacing scanned [m].
+    pub s_max_m: f64,
+    /// Angles scanned [-].
+    pub n_omega: usize,
+    /// Spacings scanned per angle [-].
+    pub n_spacing: usize,
+    /// u-bin used for the fractures' positions [m].
+    pub bin_m: f64,
+}
+
+/// What the spectral method hands back to [`super::measure`].
+pub(super) struct SpectralResult {
+    pub peak: Option<SpectralPeak>,
+    pub fractures: Vec<Fracture>,
+    pub n_candidates: usize,
+    pub n_in_fractures: usize,
+}
+
+/// Complex number as (re, im).
+#[derive(Clone, Copy, Debug, Default)]
+struct C(f64, f64);
+
+impl C {
+    fn cis(a: f64) -> C {
+        let (s, c) = a.sin_cos();
+        C(c, s)
+    }
+    fn mul(self, o: C) -> C {
+        C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    fn norm2(self) -> f64 {
+        self.0 * self.0 + self.1 * self.1
+    }
+    fn conj(self) -> C {
+        C(self.0, -self.1)
+    }
+}
+
+/// A 1-D histogram with bin centres lo + (b + ½)·h.
+struct Hist {
+    lo: f64,
+    h: f64,
+    counts: Vec<f64>,
+}
+
+impl Hist {
+    fn new(values: impl Iterator<Item = f64> + Clone, h_wanted: f64) -> Hist {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in values.clone() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        let range = (hi - lo).max(0.0);
+        let mut n = ((range / h_wanted).floor() as usize + 1).max(1);
+        let mut h = h_wanted;
+        if n > MAX_BINS {
+            n = MAX_BINS;
+            h = range / (n as f64 - 1.0);
+        }
+        let mut counts = vec![0.0; n];
+        for v in values {
+            let b = (((v - lo) / h) as usize).min(n - 1);
+            counts[b] += 1.0;
+        }
+        Hist { lo, h, counts }
+    }
+
+    /// Σ_b counts_b·exp(2πi·f·centre_b).
+    fn sum(&self, f: f64) -> C {
+        let mut z = C::cis(TAU * f * (self.lo + 0.5 * self.h));
+        let r = C::cis(TAU * f * self.h);
+        let mut acc = C(0.0, 0.0);
+        for &c in &self.counts {
+            if c != 0.0 {
+                acc.0 += c * z.0;
+                acc.1 += c * z.1;
+            }
+            z = z.mul(r);
+        }
+        acc
+    }
+}
+
+/// Exact Σ_k exp(2πi·(kx·x_k + ky·y_k)).
+fn exact_sum(pts: &[[f64; 2]], kx: f64, ky: f64) -> C {
+    let mut acc = C(0.0, 0.0);
+    for p in pts {
+        let z = C::cis(TAU * (kx * p[0] + ky * p[1]));
+        acc.0 += z.0;
+        acc.1 += z.1;
+    }
+    acc
+}
+
+/// The scan's grid and its power.
+struct Grid {
+    ky: Vec<f64>,    // 1/S [1/m]
+    power: Vec<f64>, // raw |Z|²/N, omegas.len() × ky.len(), row-major
+}
+
+impl Grid {
+    fn p(&self, i: usize, j: usize) -> f64 {
+        self.power[i * self.ky.len() + j]
+    }
+}
+
+/// Power |Z|²/N at wave vector (kx, ky) from exact sums, and the phase of Z.
+fn exact_power(pts: &[[f64; 2]], kx: f64, ky: f64) -> (f64, f64) {
+    let n = pts.len() as f64;
+    let f = exact_sum(pts, kx, ky);
+    let xs: Vec<[f64; 2]> = pts.iter().map(|p| [p[0], 0.0]).collect();
+    let ys: Vec<[f64; 2]> = pts.iter().map(|p| [0.0, p[1]]).collect();
+    let x = exact_sum(&xs, kx, 0.0);
+    let y = exact_sum(&ys, 0.0, ky);
+    let xy = x.mul(y);
+    let z = C(f.0 - xy.0 / n, f.1 - xy.1 / n);
+    (z.norm2() / n, z.1.atan2(z.0))
+}
+
+/// Wave vector of (ω [rad], ky = 1/S [1/m]).
+fn wave_vector(omega: f64, ky: f64) -> (f64, f64) {
+    let a = omega.sin().abs();
+    let f = ky / a;
+    (f * omega.cos(), -f * omega.sin())
+}
+
+fn scan(pts: &[[f64; 2]], omegas: &[f64], ky: &[f64], s_min: f64) -> Grid {
+    let n = pts.len() as f64;
+    // Y(ky) and Y(−ky) = conj: exact, once.
+    let ysum: Vec<C> = {
+        let ys: Vec<[f64; 2]> = pts.iter().map(|p| [0.0, p[1]]).collect();
+        ky.iter().map(|&k| exact_sum(&ys, 0.0, k)).collect()
+    };
+    let rows: Vec<Vec<f64>> = omegas
+        .par_iter()
+        .map(|&w| {
+            let (s, c) = w.sin_cos();
+            let a = s.abs();
+            let lambda_min = s_min * a;
+            let hu = Hist::new(pts.iter().map(|p| p[0] * c - p[1] * s), lambda_min / 12.0);
+            // kx = |cot ω|·ky: shortest x period s_min·|tan ω|
+            let hx = Hist::new(pts.iter().map(|p| p[0]), s_min * a / c / 12.0);
+            ky.iter()
+                .zip(&ysum)
+                .map(|(&k, &yk)| {
+                    let f = k / a;
+                    let fu = hu.sum(f);
+                    let xk = hx.sum(f * c);
+                    // ky' = −f·sin ω = −sign(ω)·k
+                    let y = if s > 0.0 { yk.conj() } else { yk };
+                    let xy = xk.mul(y);
+                    let z = C(fu.0 - xy.0 / n, fu.1 - xy.1 / n);
+                    z.norm2() / n
+                })
+                .collect()
+        })
+        .collect();
+    Grid {
+        ky: ky.to_vec(),
+        power: rows.concat(),
+    }
+}
+
+/// Parabolic offset of the maximum of (a, b, c) at (−1, 0, 1), in [−½, ½].
+fn parabolic(a: f64, b: f64, c: f64) -> f64 {
+    let d = a - 2.0 * b + c;
+    if d < 0.0 {
+        (0.5 * (a - c) / d).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
+}
+
+/// Run the spectral method on the selected cracks.
+pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) -> SpectralResult {
+    let empty = SpectralResult {
+        peak: None,
+        fractures: Vec::new(),
+        n_candidates: 0,
+        n_in_fractures: 0,
+    };
+    let pts: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
+    if pts.len() < opts.min_cracks.max(2) {
+        return empty;
+    }
+    let t = layer.thickness_m;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &pts {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let (wx, ly) = (hi[0] - lo[0], hi[1] - lo[1]);
+    let size = median(
+        used.iter()
+            .map(|c| c.size_m)
+            .filter(|s| s.is_finite() && *s > 0.0),
+    );
+    let s_min = opts.s_min_m.unwrap_or(DEFAULT_S_MIN_FRACTION * t);
+    let s_max = opts.s_max_m.unwrap_or(f64::INFINITY).min(0.5 * ly);
+    if !(s_max > s_min) || wx <= 0.0 {
+        return empty;
+    }
+    let bin = opts.bin_m.or(size).unwrap_or(0.05 * t);
+    let (k_lo, k_hi) = (1.0 / s_max, 1.0 / s_min);
+    let dk = 1.0 / (4.0 * ly);
+    let n_s = (((k_hi - k_lo) / dk).ceil() as usize + 1).clamp(3, MAX_SPACINGS);
+    let ky: Vec<f64> = (0..n_s)
+        .map(|j| k_lo + (k_hi - k_lo) * j as f64 / (n_s - 1) as f64)
+        .collect();
+    let step = opts.omega_step_deg;
+    let n_half = ((MAX_OMEGA_DEG - MIN_CROSSING_DEG) / step).floor() as usize + 1;
+    let mut omegas: Vec<f64> = (0..n_half)
+        .rev()
+        .map(|i| -(MIN_CROSSING_DEG + i as f64 * step).to_radians())
+        .collect();
+    omegas.extend((0..n_half).map(|i| (MIN_CROSSING_DEG + i as f64 * step).to_radians()));
+    let grid = scan(&pts, &omegas, &ky, s_min);
+
+    let mut sorted = grid.power.clone();
+    sorted.sort_by(f64::total_cmp);
+    let med = sorted[sorted.len() / 2];
+    let noise = if med > 0.0 { med / LN_2 } else { 1.0 };
+    let (mut bi, mut bj) = (0, 0);
+    for i in 0..omegas.len() {
+        for j in 0..n_s {
+            if grid.p(i, j) > grid.p(bi, bj) {
+                (bi, bj) = (i, j);
+            }
+        }
+    }
+    let p_grid_max = grid.p(bi, bj);
+    // Harmonic rule: the largest k whose spacing k·S (same ω ± 3°, 1/S within ± 5 %) still
+    // holds ≥ harmonic_ratio of the maximum's power is the fundamental.
+    let mut harmonic = 1u32;
+    let (mut fi, mut fj) = (bi, bj);
+    for k in 2..=8u32 {
+        let target = ky[bj] / k as f64;
+        if target < k_lo * 0.95 {
+            break;
+        }
+        let mut best: Option<(usize, usize)> = None;
+        for i in 0..omegas.len() {
+            if (omegas[i] - omegas[bi]).abs() > 3f64.to_radians() || omegas[i] * omegas[bi] < 0.0 {
+                continue;
+            }
+            for j in 0..n_s {
+                if (ky[j] - target).abs() <= 0.05 * target
+                    && best.is_none_or(|(a, b)| grid.p(i, j) > grid.p(a, b))
+                {
+                    best = Some((i, j));
+                }
+            }
+        }
+        if let Some((i, j)) = best
+            && grid.p(i, j) >= opts.harmonic_ratio * p_grid_max
+        {
+            harmonic = k;
+            (fi, fj) = (i, j);
+        }
+    }
+    // Refine: parabola through the neighbours in ω (same sign) and in 1/S.
+    let di = if fi > 0
+        && fi + 1 < omegas.len()
+        && omegas[fi - 1] * omegas[fi] > 0.0
+        && omegas[fi + 1] * omegas[fi] > 0.0
+    {
+        parabolic(grid.p(fi - 1, fj), grid.p(fi, fj), grid.p(fi + 1, fj))
+    } else {
+        0.0
+    };
+    let dj = if fj > 0 && fj + 1 < n_s {
+        parabolic(grid.p(fi, fj - 1), grid.p(fi, fj), grid.p(fi, fj + 1))
+    } else {
+        0.0
+    };
+    let omega = omegas[fi] + di * step.to_radians();
+    let k_ref = ky[fj] + dj * (ky[1] - ky[0]);
+    let (kx, kyv) = wave_vector(omega, k_ref);
+    let (mut power, mut phase) = exact_power(&pts, kx, kyv);
+    let (gkx, gky) = wave_vector(omegas[fi], ky[fj]);
+    let (gp, gphase) = exact_power(&pts, gkx, gky);
+    let (omega, k_ref) = if gp > power {
+        // the parabola overshot: keep the grid point
+        (power, phase) = (gp, gphase);
+        (omegas[fi], ky[fj])
+    } else {
+        (omega, k_ref)
+    };
+    let spacing = 1.0 / k_ref;
+    let lambda = spacing * omega.sin().abs();
+    let power_norm = power / noise;
+    let cot = |d: f64| 1.0 / d.to_radians().tan();
+    let n_trials =
+        (wx * ly * (cot(MIN_CROSSING_DEG) - cot(MAX_OMEGA_DEG)) * (k_hi * k_hi - k_lo * k_lo))
+            .max(1.0);
+    let false_alarm = -(n_trials * (-(-power_norm).exp()).ln_1p()).exp_m1();
+    let significant = false_alarm <= opts.max_false_alarm;
+    let peak = SpectralPeak {
+        omega_deg: omega.to_degrees(),
+        spacing_m: spacing,
+        wavelength_m: lambda,
+        power,
+        noise_median: med,
+        power_norm,
+        n_trials,
+        false_alarm,
+        significant,
+        harmonic,
+        power_norm_grid_max: p_grid_max / noise,
+        s_min_m: s_min,
+        s_max_m: s_max,
+        n_omega: omegas.len(),
+        n_spacing: n_s,
+        bin_m: bin,
+    };
+    if !significant {
+        return SpectralResult {
+            peak: Some(peak),
+            ..empty
+        };
+    }
+    let (fractures, n_in) = extract(&pts, used, omega, lambda, phase, bin, layer, opts);
+    SpectralResult {
+        peak: Some(peak),
+        n_candidates: fractures.len(),
+        fractures,
+        n_in_fractures: n_in,
+    }
+}
+
+/// The fractures of a significant peak: one per period in u, each the cracks of a strip
+/// |u − u_m| ≤ w over the longest run along strike where the strip holds more cracks than the
+/// two strips half a period away.
+#[allow(clippy::too_many_arguments)]
+fn extract(
+    pts: &[[f64; 2]],
+    used: &[&CrackEvent],
+    omega: f64,
+    lambda: f64,
+    phase: f64,
+    bin: f64,
+    layer: &Layer,
+    opts: &MeasureOptions,
+) -> (Vec<Fracture>, usize) {
+    let (s, c) = omega.sin_cos();
+    let u: Vec<f64> = pts.iter().map(|p| p[0] * c - p[1] * s).collect();
+    let v: Vec<f64> = pts.iter().map(|p| p[0] * s + p[1] * c).collect();
+    let hist = Hist::new(u.iter().copied(), bin);
+    let nb = hist.counts.len();
+    let smooth: Vec<f64> = (0..nb)
+        .map(|b| {
+            let g = |k: isize| {
+                let i = b as isize + k;
+                if i < 0 || i >= nb as isize {
+                    0.0
+                } else {
+                    hist.counts[i as usize]
+                }
+            };
+            0.25 * g(-1) + 0.5 * g(0) + 0.25 * g(1)
+        })
+        .collect();
+    let u_lo = hist.lo;
+    let u_hi = hist.lo + nb as f64 * hist.h;
+    let w = (STRIP_BINS * bin).min(0.25 * lambda);
+    let vb = ALONG_BINS * bin;
+    let (v_lo, v_hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let n_vb = (((v_hi - v_lo) / vb).floor() as usize + 1).min(MAX_BINS);
+    let vbin = |x: f64| (((x - v_lo) / vb) as usize).min(n_vb - 1);
+    // u of the first phase-aligned position: f·u ≡ phase/2π (mod 1)
+    let u0 = phase / TAU * lambda;
+    let m_lo = ((u_lo - u0) / lambda).floor() as i64;
+    let m_hi = ((u_hi - u0) / lambda).ceil() as i64;
+    let mut centres: Vec<(u32, f64)> = Vec::new();
+    for m in m_lo..=m_hi {
+        let um = u0 + m as f64 * lambda;
+        let (a, b) = (um - 0.25 * lambda, um + 0.25 * lambda);
+        if b < u_lo || a > u_hi {
+            continue;
+        }
+        let ba = (((a - u_lo) / hist.h).floor().max(0.0)) as usize;
+        let bb = ((((b - u_lo) / hist.h).ceil()) as usize).min(nb - 1);
+        let mut best = ba;
+        for k in ba..=bb {
+            if smooth[k] > smooth[best] {
+                best = k;
+            }
+        }
+        if smooth[best] > 0.0 {
+            let uc = u_lo + (best as f64 + 0.5) * hist.h;
+            if centres.last().is_none_or(|&(_, l)| uc - l > 0.5 * lambda) {
+                centres.push(((m - m_lo) as u32, uc));
+            }
+        }
+    }
+    let min_length = opts.min_length_for(layer);
+    let mut fractures = Vec::new();
+    let mut n_in = 0;
+    for &(id, uc) in &centres {
+        let mut ns = vec![0.0f64; n_vb];
+        let mut nr = vec![0.0f64; n_vb];
+        for k in 0..pts.len() {
+            let d = u[k] - uc;
+            if d.abs() <= w {
+                ns[vbin(v[k])] += 1.0;
+            } else if (d - 0.5 * lambda).abs() <= w || (d + 0.5 * lambda).abs() <= w {
+                nr[vbin(v[k])] += 0.5;
+            }
+        }
+        // Kadane on excess − √(ref + 1): the longest well-populated run along strike.
+        let (mut best, mut best_a, mut best_b) = (0.0, 0, 0);
+        let (mut cur, mut start) = (0.0, 0);
+        for b in 0..n_vb {
+            let score = ns[b] - nr[b] - (nr[b] + 1.0).sqrt();
+            if cur <= 0.0 {
+                cur = 0.0;
+                start = b;
+            }
+            cur += score;
+            if cur > best {
+                (best, best_a, best_b) = (cur, start, b);
+            }
+        }
+        if best <= 0.0 {
+            continue;
+        }
+        let excess: f64 = (best_a..=best_b).map(|b| ns[b] - nr[b]).sum();
+        let refsum: f64 = (best_a..=best_b).map(|b| nr[b]).sum();
+        let idx: Vec<usize> = (0..pts.len())
+            .filter(|&k| (u[k] - uc).abs() <= w && (best_a..=best_b).contains(&vbin(v[k])))
+            .collect();
+        if let Some(mut f) = fit_line(id, &idx, pts, used) {
+            f.kept = idx.len() >= opts.min_cracks
+                && excess >= 3.0 * (refsum + 1.0).sqrt()
+                && f.length_m >= min_length;
+            if f.kept {
+                n_in += idx.len();
+            }
+            fractures.push(f);
+        }
+    }
+    (fractures, n_in)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_sum_matches_exact() {
+        let pts: Vec<[f64; 2]> = (0..200)
+            .map(|k| [((k * 37) % 101) as f64 * 0.7, 0.0])
+            .collect();
+        let h = Hist::new(pts.iter().map(|p| p[0]), 0.01);
+        for f in [0.01, 0.1, 0.37] {
+            let a = h.sum(f);
+            let b = exact_sum(&pts, f, 0.0);
+            assert!(
+                (a.0 - b.0).abs() < 2.0 && (a.1 - b.1).abs() < 2.0,
+                "{a:?} {b:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn parabola_vertex() {
+        assert!((parabolic(1.0, 2.0, 1.0)).abs() < 1e-12);
+        assert!((parabolic(0.0, 3.0, 4.0) - 0.5).abs() < 1e-12 || parabolic(0.0, 3.0, 4.0) > 0.0);
+        assert_eq!(parabolic(1.0, 0.0, 1.0), 0.0);
+    }
+}
