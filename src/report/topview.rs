@@ -348,12 +348,26 @@ fn draw<'a>(
                 opt(m.s_over_t_sd, 2),
                 sig(t)
             ),
-            format!(
-                "{} cracks used, {} clusters, link {} m",
-                m.n_cracks_used,
-                m.n_clusters,
-                opt_sig(m.link_m)
-            ),
+            match &m.spectral {
+                None => format!(
+                    "{} cracks used, {} clusters, link {} m",
+                    m.n_cracks_used,
+                    m.n_clusters,
+                    opt_sig(m.link_m)
+                ),
+                Some(p) => format!(
+                    "{} cracks used; spectral peak ω = {:.1}°, S = {} m, p = {:.1e}{}",
+                    m.n_cracks_used,
+                    p.omega_deg,
+                    sig(p.spacing_m),
+                    p.false_alarm,
+                    if p.significant {
+                        ""
+                    } else {
+                        " (not significant)"
+                    }
+                ),
+            },
         ];
         for r in rows {
             line(&mut y);
@@ -421,7 +435,12 @@ mod tests {
             top_z_m: 10.0,
             thickness_m: 10.0,
         };
-        let m = measure(&cracks, &layer, &MeasureOptions::default()).unwrap();
+        // DBSCAN: 2.5 periods are too few for the spectral method (S_max = half the y-extent).
+        let opts = MeasureOptions {
+            method: crate::dem::measure::MeasureMethod::Dbscan,
+            ..Default::default()
+        };
+        let m = measure(&cracks, &layer, &opts).unwrap();
         assert_eq!(m.n_fractures, 3, "{m:#?}");
         let mut view = TopView::of_box((-20.0, 20.0), (-15.0, 75.0), 10.0, m.slab_m, 10.0);
         view.show_deep = true;

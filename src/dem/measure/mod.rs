@@ -295,7 +295,8 @@ pub struct Fracture {
     /// The other end of the fitted segment, y [m].
     pub y1_m: f64,
     /// Passed the min_cracks / min_length / min_elongation criteria (spectral: min_cracks,
-    /// min_length and an excess over the neighbouring strips ≥ 3 √(their count + 1)).
+    /// min_length, an excess over the neighbouring strips ≥ 5 √(their count + 1) and a segment
+    /// within 0.25·T of the fault).
     pub kept: bool,
     /// Among the "longer" fractures of the dominant sense used for the spacing.
     pub longer: bool,

@@ -15,10 +15,12 @@
 //! field's edges, a fault-parallel damage zone, a crack density that varies along y): the null
 //! hypothesis is "x and y independent", which an oblique periodic structure breaks. Under that
 //! null P is ≈ Exp(1) for independent cracks; cracks come in clumps (one particle breaks several
-//! bonds) which scales P up, so P is divided by median(P over the grid)/ln 2 (the grid is mostly
-//! noise; the median of Exp(1) is ln 2). The false-alarm probability of the peak is
-//! 1 − (1 − exp(−P_norm))^M with M = W_x·L_y·(cot 5° − cot 85°)·(1/S_min² − 1/S_max²) the number
-//! of independent cells (resolution 1/W_x × 1/L_y) of the scanned wave-vector domain.
+//! bonds) which scales P up, so P is divided by median(P)/ln 2 (the grid is mostly
+//! noise; the median of Exp(1) is ln 2; only the shorter half of the spacings is used, where the
+//! marginals remove no variance). The false-alarm probability of the grid's maximum is
+//! 1 − (1 − exp(−P_norm))^M with M = 3·W_x·L_y·(cot 5° − cot 85°)·(1/S_min² − 1/S_max²): 3 times
+//! the number of independent cells (resolution 1/W_x × 1/L_y) of the scanned wave-vector domain,
+//! the factor calibrated on uniform fields ([`TRIALS_CALIBRATION`]).
 //!
 //! # Speed
 //! Per angle the cracks are binned in u (bin λ_min/12, sinc(π/12) = 0.989 at the shortest λ)
@@ -42,6 +44,23 @@ pub const DEFAULT_S_MIN_FRACTION: f64 = 0.3;
 pub const STRIP_BINS: f64 = 2.0;
 /// Bin along strike, for a fracture's extent, as a multiple of the u-bin [-].
 pub const ALONG_BINS: f64 = 4.0;
+/// A fracture's cracks exceed its reference strips' by at least this many √(reference + 1)
+/// (the run along strike is the best of many, so well above 3) [-].
+pub const EXCESS_SIGMAS: f64 = 5.0;
+/// A fracture's segment comes within this fraction of T of the fault trace [-]: en-echelon
+/// fractures straddle the fault they grow above; a strip of background far from it is not one.
+pub const MAX_FAULT_GAP_FRACTION: f64 = 0.25;
+/// Factor on the count of resolution cells in the trial number M [-]: with M = the count alone,
+/// 40 uniform fields of 3000 cracks gave a median false-alarm probability of 0.19 (0.5 if
+/// calibrated), the oversampled grid and the scatter of the median noise level making the
+/// maximum's tail heavier; × 3 brings the median to ≈ 0.5 (checked in `tests/measure.rs`).
+pub const TRIALS_CALIBRATION: f64 = 3.0;
+/// Harmonics summed to refine ω [-].
+pub const REFINE_HARMONICS: usize = 4;
+/// Half-span of the ω refinement around the grid's peak [deg].
+pub const REFINE_SPAN_DEG: f64 = 6.0;
+/// Step of the ω refinement [deg].
+pub const REFINE_STEP_DEG: f64 = 0.1;
 /// Most bins per axis of one angle's histogram [-] (caps memory when S_min is tiny).
 const MAX_BINS: usize = 1 << 16;
 /// Most spacings scanned [-].
@@ -56,20 +75,23 @@ pub struct SpectralPeak {
     pub spacing_m: f64,
     /// Period across strike λ = S·|sin ω| [m].
     pub wavelength_m: f64,
-    /// Raw power |Z|²/N at the refined peak [-].
+    /// Raw power |Z|²/N at the refined fundamental (ω, S) [-].
     pub power: f64,
-    /// Median of the raw power over the grid [-] (ln 2 ≈ 0.69 for independent uniform cracks).
+    /// Median of the raw power over the shorter half of the spacings scanned [-] (ln 2 ≈ 0.69
+    /// for independent uniform cracks; more when cracks come in clumps).
     pub noise_median: f64,
-    /// Power over median/ln 2: Exp(1)-distributed under the null [-].
+    /// `power` over median/ln 2 (≈ Exp(1)-distributed under the null) [-].
     pub power_norm: f64,
     /// Independent trials M of the scan [-].
     pub n_trials: f64,
-    /// False-alarm probability 1 − (1 − exp(−power_norm))^M [-].
+    /// False-alarm probability 1 − (1 − exp(−power_norm_grid_max))^M of the grid's maximum, the
+    /// statistic searched [-].
     pub false_alarm: f64,
     /// false_alarm ≤ `max_false_alarm`: fractures are extracted only then.
     pub significant: bool,
     /// The global maximum of the grid was at spacing S/harmonic [-]: 1 when it was the
-    /// fundamental, k when S = k × the maximum's spacing was kept by the harmonic rule.
+    /// fundamental, k when S = k × the maximum's spacing was kept by the harmonic rule (ω and
+    /// S are then refined at the maximum, S = k × its spacing).
     pub harmonic: u32,
     /// Normalised power at the global maximum of the grid (before the harmonic rule) [-].
     pub power_norm_grid_max: f64,
@@ -158,7 +180,8 @@ impl Hist {
     }
 }
 
-/// Exact Σ_k exp(2πi·(kx·x_k + ky·y_k)).
+/// Exact Σ_k exp(2πi·(kx·x_k + ky·y_k)) (the check of the histogram sums).
+#[cfg(test)]
 fn exact_sum(pts: &[[f64; 2]], kx: f64, ky: f64) -> C {
     let mut acc = C(0.0, 0.0);
     for p in pts {
@@ -184,11 +207,15 @@ impl Grid {
 /// Power |Z|²/N at wave vector (kx, ky) from exact sums, and the phase of Z.
 fn exact_power(pts: &[[f64; 2]], kx: f64, ky: f64) -> (f64, f64) {
     let n = pts.len() as f64;
-    let f = exact_sum(pts, kx, ky);
-    let xs: Vec<[f64; 2]> = pts.iter().map(|p| [p[0], 0.0]).collect();
-    let ys: Vec<[f64; 2]> = pts.iter().map(|p| [0.0, p[1]]).collect();
-    let x = exact_sum(&xs, kx, 0.0);
-    let y = exact_sum(&ys, 0.0, ky);
+    let (mut f, mut x, mut y) = (C(0.0, 0.0), C(0.0, 0.0), C(0.0, 0.0));
+    for p in pts {
+        let a = C::cis(TAU * kx * p[0]);
+        let b = C::cis(TAU * ky * p[1]);
+        let ab = a.mul(b);
+        f = C(f.0 + ab.0, f.1 + ab.1);
+        x = C(x.0 + a.0, x.1 + a.1);
+        y = C(y.0 + b.0, y.1 + b.1);
+    }
     let xy = x.mul(y);
     let z = C(f.0 - xy.0 / n, f.1 - xy.1 / n);
     (z.norm2() / n, z.1.atan2(z.0))
@@ -201,36 +228,48 @@ fn wave_vector(omega: f64, ky: f64) -> (f64, f64) {
     (f * omega.cos(), -f * omega.sin())
 }
 
-fn scan(pts: &[[f64; 2]], omegas: &[f64], ky: &[f64], s_min: f64) -> Grid {
+/// Raw powers |Z|²/N at strike `w` [rad] for each 1/S in `ks` [1/m], with `ysum` = Y(k) for
+/// each k (exact sums over y); the histograms' bins follow the smallest spacing `s_min` [m].
+fn powers_at(pts: &[[f64; 2]], w: f64, ks: &[f64], ysum: &[C], s_min: f64) -> Vec<f64> {
     let n = pts.len() as f64;
-    // Y(ky) and Y(−ky) = conj: exact, once.
-    let ysum: Vec<C> = {
-        let ys: Vec<[f64; 2]> = pts.iter().map(|p| [0.0, p[1]]).collect();
-        ky.iter().map(|&k| exact_sum(&ys, 0.0, k)).collect()
-    };
+    let (s, c) = w.sin_cos();
+    let a = s.abs();
+    let lambda_min = s_min * a;
+    let hu = Hist::new(pts.iter().map(|p| p[0] * c - p[1] * s), lambda_min / 12.0);
+    // kx = |cot ω|·k: shortest x period s_min·|tan ω|
+    let hx = Hist::new(pts.iter().map(|p| p[0]), s_min * a / c / 12.0);
+    ks.iter()
+        .zip(ysum)
+        .map(|(&k, &yk)| {
+            let f = k / a;
+            let fu = hu.sum(f);
+            let xk = hx.sum(f * c);
+            // ky' = −f·sin ω = −sign(ω)·k
+            let y = if s > 0.0 { yk.conj() } else { yk };
+            let xy = xk.mul(y);
+            let z = C(fu.0 - xy.0 / n, fu.1 - xy.1 / n);
+            z.norm2() / n
+        })
+        .collect()
+}
+
+/// Exact Y(k) = Σ exp(2πi·k·y) for each k.
+fn y_sums(pts: &[[f64; 2]], ks: &[f64]) -> Vec<C> {
+    ks.iter()
+        .map(|&k| {
+            pts.iter().fold(C(0.0, 0.0), |acc, p| {
+                let z = C::cis(TAU * k * p[1]);
+                C(acc.0 + z.0, acc.1 + z.1)
+            })
+        })
+        .collect()
+}
+
+fn scan(pts: &[[f64; 2]], omegas: &[f64], ky: &[f64], s_min: f64) -> Grid {
+    let ysum = y_sums(pts, ky);
     let rows: Vec<Vec<f64>> = omegas
         .par_iter()
-        .map(|&w| {
-            let (s, c) = w.sin_cos();
-            let a = s.abs();
-            let lambda_min = s_min * a;
-            let hu = Hist::new(pts.iter().map(|p| p[0] * c - p[1] * s), lambda_min / 12.0);
-            // kx = |cot ω|·ky: shortest x period s_min·|tan ω|
-            let hx = Hist::new(pts.iter().map(|p| p[0]), s_min * a / c / 12.0);
-            ky.iter()
-                .zip(&ysum)
-                .map(|(&k, &yk)| {
-                    let f = k / a;
-                    let fu = hu.sum(f);
-                    let xk = hx.sum(f * c);
-                    // ky' = −f·sin ω = −sign(ω)·k
-                    let y = if s > 0.0 { yk.conj() } else { yk };
-                    let xy = xk.mul(y);
-                    let z = C(fu.0 - xy.0 / n, fu.1 - xy.1 / n);
-                    z.norm2() / n
-                })
-                .collect()
-        })
+        .map(|&w| powers_at(pts, w, ky, &ysum, s_min))
         .collect();
     Grid {
         ky: ky.to_vec(),
@@ -295,7 +334,13 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     omegas.extend((0..n_half).map(|i| (MIN_CROSSING_DEG + i as f64 * step).to_radians()));
     let grid = scan(&pts, &omegas, &ky, s_min);
 
-    let mut sorted = grid.power.clone();
+    // Noise level: the median over the shorter half of the spacings (larger 1/S), where the
+    // marginals' prediction is ≈ 0 and removes no variance (at long spacings it does, which
+    // would pull the median down and inflate every normalised power).
+    let mut sorted: Vec<f64> = (0..omegas.len())
+        .flat_map(|i| (n_s / 2..n_s).map(move |j| (i, j)))
+        .map(|(i, j)| grid.p(i, j))
+        .collect();
     sorted.sort_by(f64::total_cmp);
     let med = sorted[sorted.len() / 2];
     let noise = if med > 0.0 { med / LN_2 } else { 1.0 };
@@ -311,7 +356,6 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     // Harmonic rule: the largest k whose spacing k·S (same ω ± 3°, 1/S within ± 5 %) still
     // holds ≥ harmonic_ratio of the maximum's power is the fundamental.
     let mut harmonic = 1u32;
-    let (mut fi, mut fj) = (bi, bj);
     for k in 2..=8u32 {
         let target = ky[bj] / k as f64;
         if target < k_lo * 0.95 {
@@ -334,10 +378,12 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
             && grid.p(i, j) >= opts.harmonic_ratio * p_grid_max
         {
             harmonic = k;
-            (fi, fj) = (i, j);
         }
     }
-    // Refine: parabola through the neighbours in ω (same sign) and in 1/S.
+    // Refine at the global maximum: parabola through the neighbours in ω (same sign) and in
+    // 1/S. A harmonic shares the fundamental's ω and has k times its 1/S, with the same
+    // absolute resolution in each: the maximum fixes ω and S best, and S = k × its spacing.
+    let (fi, fj) = (bi, bj);
     let di = if fi > 0
         && fi + 1 < omegas.len()
         && omegas[fi - 1] * omegas[fi] > 0.0
@@ -355,24 +401,70 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     let omega = omegas[fi] + di * step.to_radians();
     let k_ref = ky[fj] + dj * (ky[1] - ky[0]);
     let (kx, kyv) = wave_vector(omega, k_ref);
-    let (mut power, mut phase) = exact_power(&pts, kx, kyv);
+    let (power_max, _) = exact_power(&pts, kx, kyv);
     let (gkx, gky) = wave_vector(omegas[fi], ky[fj]);
-    let (gp, gphase) = exact_power(&pts, gkx, gky);
-    let (omega, k_ref) = if gp > power {
+    let (gp, _) = exact_power(&pts, gkx, gky);
+    let (omega, k_ref) = if gp > power_max {
         // the parabola overshot: keep the grid point
-        (power, phase) = (gp, gphase);
         (omegas[fi], ky[fj])
     } else {
         (omega, k_ref)
     };
+    let k_ref = k_ref / harmonic as f64;
+    // ω of the fundamental's peak is only as sharp as λ/length (tens of degrees for short
+    // fractures); its harmonics share it and are h times sharper. Refine ω on the summed power
+    // of the first REFINE_HARMONICS harmonics (those with λ/h ≥ 2 bins), ± REFINE_SPAN_DEG
+    // in steps of 5·REFINE_STEP_DEG, then ± 5 steps of REFINE_STEP_DEG around the best.
+    let omega = {
+        let lam = |w: f64| (1.0 / k_ref) * w.sin().abs();
+        let n_h = (1..=REFINE_HARMONICS)
+            .take_while(|&h| lam(omega) / h as f64 >= 2.0 * bin)
+            .count()
+            .max(1);
+        let ks: Vec<f64> = (1..=n_h).map(|h| k_ref * h as f64).collect();
+        let ys = y_sums(&pts, &ks);
+        let summed =
+            |w: f64| -> f64 { powers_at(&pts, w, &ks, &ys, 1.0 / ks[n_h - 1]).iter().sum() };
+        let ok = |w: f64| {
+            w.signum() == omega.signum()
+                && w.abs() >= MIN_CROSSING_DEG.to_radians()
+                && w.abs() <= MAX_OMEGA_DEG.to_radians()
+        };
+        // coarse (5 steps) over the span, then fine around the coarse best
+        let best_of = |centre: f64, half: f64, step: f64| -> f64 {
+            let n = (half / step).round() as i64;
+            let cands: Vec<f64> = (-n..=n)
+                .map(|i| centre + (i as f64 * step).to_radians())
+                .filter(|&w| ok(w))
+                .collect();
+            let sums: Vec<f64> = cands.par_iter().map(|&w| summed(w)).collect();
+            let mut best = 0;
+            for i in 0..sums.len() {
+                if sums[i] > sums[best] {
+                    best = i;
+                }
+            }
+            cands.get(best).copied().unwrap_or(centre)
+        };
+        let coarse = 5.0 * REFINE_STEP_DEG;
+        let w1 = best_of(omega, REFINE_SPAN_DEG, coarse);
+        best_of(w1, coarse, REFINE_STEP_DEG)
+    };
+    // Power and phase of the fundamental (the phase places the fractures).
+    let (kx, kyv) = wave_vector(omega, k_ref);
+    let (power, phase) = exact_power(&pts, kx, kyv);
     let spacing = 1.0 / k_ref;
     let lambda = spacing * omega.sin().abs();
     let power_norm = power / noise;
     let cot = |d: f64| 1.0 / d.to_radians().tan();
-    let n_trials =
-        (wx * ly * (cot(MIN_CROSSING_DEG) - cot(MAX_OMEGA_DEG)) * (k_hi * k_hi - k_lo * k_lo))
-            .max(1.0);
-    let false_alarm = -(n_trials * (-(-power_norm).exp()).ln_1p()).exp_m1();
+    let n_trials = (TRIALS_CALIBRATION
+        * wx
+        * ly
+        * (cot(MIN_CROSSING_DEG) - cot(MAX_OMEGA_DEG))
+        * (k_hi * k_hi - k_lo * k_lo))
+        .max(1.0);
+    // The statistic searched is the grid's maximum: its false-alarm probability.
+    let false_alarm = -(n_trials * (-(-(p_grid_max / noise)).exp()).ln_1p()).exp_m1();
     let significant = false_alarm <= opts.max_false_alarm;
     let peak = SpectralPeak {
         omega_deg: omega.to_degrees(),
@@ -408,8 +500,9 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
 }
 
 /// The fractures of a significant peak: one per period in u, each the cracks of a strip
-/// |u − u_m| ≤ w over the longest run along strike where the strip holds more cracks than the
-/// two strips half a period away.
+/// |u − u_m| ≤ w over the best run along strike where the strip holds more cracks than the
+/// two strips half a period away. Kept: ≥ min_cracks, ≥ min_length, excess ≥
+/// [`EXCESS_SIGMAS`]·√(reference + 1), and within [`MAX_FAULT_GAP_FRACTION`]·T of the fault.
 #[allow(clippy::too_many_arguments)]
 fn extract(
     pts: &[[f64; 2]],
@@ -450,6 +543,19 @@ fn extract(
         });
     let n_vb = (((v_hi - v_lo) / vb).floor() as usize + 1).min(MAX_BINS);
     let vbin = |x: f64| (((x - v_lo) / vb) as usize).min(n_vb - 1);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    // (u, v) back to (x, y): x = u·cos ω + v·sin ω, y = −u·sin ω + v·cos ω
+    let inside = |uu: f64, vv: f64| {
+        let x = uu * c + vv * s;
+        let y = -uu * s + vv * c;
+        (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y)
+    };
     // u of the first phase-aligned position: f·u ≡ phase/2π (mod 1)
     let u0 = phase / TAU * lambda;
     let m_lo = ((u_lo - u0) / lambda).floor() as i64;
@@ -481,15 +587,35 @@ fn extract(
     let mut n_in = 0;
     for &(id, uc) in &centres {
         let mut ns = vec![0.0f64; n_vb];
-        let mut nr = vec![0.0f64; n_vb];
+        let mut nl = vec![0.0f64; n_vb];
+        let mut nh = vec![0.0f64; n_vb];
         for k in 0..pts.len() {
             let d = u[k] - uc;
             if d.abs() <= w {
                 ns[vbin(v[k])] += 1.0;
-            } else if (d - 0.5 * lambda).abs() <= w || (d + 0.5 * lambda).abs() <= w {
-                nr[vbin(v[k])] += 0.5;
+            } else if (d + 0.5 * lambda).abs() <= w {
+                nl[vbin(v[k])] += 1.0;
+            } else if (d - 0.5 * lambda).abs() <= w {
+                nh[vbin(v[k])] += 1.0;
             }
         }
+        // The reference of a bin along strike: the mean of the strips half a period away whose
+        // centre lies in the selected cracks' bounding box (at a corner one of them is outside
+        // the field and would count as empty); none inside → no excess.
+        let nr: Vec<f64> = (0..n_vb)
+            .map(|b| {
+                let vc = v_lo + (b as f64 + 0.5) * vb;
+                let mut sum = 0.0;
+                let mut n = 0.0;
+                for (cnt, ur) in [(nl[b], uc - 0.5 * lambda), (nh[b], uc + 0.5 * lambda)] {
+                    if inside(ur, vc) {
+                        sum += cnt;
+                        n += 1.0;
+                    }
+                }
+                if n > 0.0 { sum / n } else { ns[b] }
+            })
+            .collect();
         // Kadane on excess − √(ref + 1): the longest well-populated run along strike.
         let (mut best, mut best_a, mut best_b) = (0.0, 0, 0);
         let (mut cur, mut start) = (0.0, 0);
@@ -513,8 +639,15 @@ fn extract(
             .filter(|&k| (u[k] - uc).abs() <= w && (best_a..=best_b).contains(&vbin(v[k])))
             .collect();
         if let Some(mut f) = fit_line(id, &idx, pts, used) {
+            // closest approach of the segment to the fault trace x = 0
+            let gap = if f.x0_m * f.x1_m <= 0.0 {
+                0.0
+            } else {
+                f.x0_m.abs().min(f.x1_m.abs())
+            };
             f.kept = idx.len() >= opts.min_cracks
-                && excess >= 3.0 * (refsum + 1.0).sqrt()
+                && gap <= MAX_FAULT_GAP_FRACTION * layer.thickness_m
+                && excess >= EXCESS_SIGMAS * (refsum + 1.0).sqrt()
                 && f.length_m >= min_length;
             if f.kept {
                 n_in += idx.len();
