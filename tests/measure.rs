@@ -357,7 +357,7 @@ fn stability_check_flags_a_percolating_background() {
 // The spectral method (the default).
 
 /// ω and S of the spectral method on `cracks`, with its stability check; panics on failure.
-fn spectral_ok(cracks: &[CrackEvent], omega: f64, spacing: f64, what: &str) {
+fn spectral_ok(cracks: &[CrackEvent], omega: f64, spacing: f64, n_seg: usize, what: &str) {
     let opts = MeasureOptions::default();
     assert_eq!(opts.method, MeasureMethod::Spectral);
     let m = measure(cracks, &layer(), &opts).unwrap();
@@ -375,9 +375,9 @@ fn spectral_ok(cracks: &[CrackEvent], omega: f64, spacing: f64, what: &str) {
         m.spacing_sd_m
     );
     assert!(p.significant && p.false_alarm < 1e-6, "{what}: {p:?}");
-    // The peak is as wide in ω as λ/length (≈ 50° here): its ω is looser than the fractures'.
-    assert!((p.omega_deg - omega).abs() <= 4.0, "{what}: {p:?}");
+    assert!((p.omega_deg - omega).abs() <= 2.0, "{what}: {p:?}");
     assert!((p.spacing_m / spacing - 1.0).abs() <= 0.05, "{what}: {p:?}");
+    assert_eq!(m.n_fractures, n_seg, "{what}");
     assert!((w - omega).abs() <= 2.0, "{what}: ω = {w}");
     assert!((s / spacing - 1.0).abs() <= 0.05, "{what}: S = {s}");
     let st = measure_stability(cracks, &layer(), &opts, &DEFAULT_LINK_FACTORS).unwrap();
@@ -393,15 +393,18 @@ fn spectral_ok(cracks: &[CrackEvent], omega: f64, spacing: f64, what: &str) {
 fn spectral_recovers_dextral_and_sinistral_fields_in_heavy_background() {
     // bg = 1 → 50 % of the slab cracks are background, bg = 3 → 75 % (where DBSCAN percolates).
     for (seed, bg) in [(11, 1.0), (12, 1.0), (13, 3.0), (14, 3.0)] {
-        let c = field_bg(seed, 35.0, 3.0 * T, 4 + (seed as usize % 3), bg);
-        spectral_ok(&c, 35.0, 3.0 * T, &format!("dextral seed {seed} bg {bg}"));
-        let c = field_bg(seed + 100, -30.0, 2.5 * T, 5, bg);
+        let n = 4 + (seed as usize % 3);
+        let c = field_bg(seed, 35.0, 3.0 * T, n, bg);
         spectral_ok(
             &c,
-            -30.0,
-            2.5 * T,
-            &format!("sinistral seed {seed} bg {bg}"),
+            35.0,
+            3.0 * T,
+            n,
+            &format!("dextral seed {seed} bg {bg}"),
         );
+        let c = field_bg(seed + 100, -30.0, 2.5 * T, 5, bg);
+        let what = format!("sinistral seed {seed} bg {bg}");
+        spectral_ok(&c, -30.0, 2.5 * T, 5, &what);
     }
 }
 
