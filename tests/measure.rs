@@ -374,7 +374,10 @@ fn spectral_ok(cracks: &[CrackEvent], omega: f64, spacing: f64, n_seg: usize, wh
         m.omega_sd_deg,
         m.spacing_sd_m
     );
-    assert!(p.significant && p.false_alarm < 1e-6, "{what}: {p:?}");
+    assert!(
+        p.significant && !p.on_edge && p.false_alarm < 1e-6,
+        "{what}: {p:?}"
+    );
     assert!((p.omega_deg - omega).abs() <= 2.0, "{what}: {p:?}");
     assert!((p.spacing_m / spacing - 1.0).abs() <= 0.05, "{what}: {p:?}");
     assert_eq!(m.n_fractures, n_seg, "{what}");

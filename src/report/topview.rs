@@ -361,10 +361,12 @@ fn draw<'a>(
                     p.omega_deg,
                     sig(p.spacing_m),
                     p.false_alarm,
-                    if p.significant {
-                        ""
-                    } else {
+                    if !p.significant {
                         " (not significant)"
+                    } else if p.on_edge {
+                        " (on the scan's edge)"
+                    } else {
+                        ""
                     }
                 ),
             },

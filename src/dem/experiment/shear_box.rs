@@ -461,8 +461,8 @@ pub fn run(
     })
 }
 
-/// Relative spread of ω and S over the link distances of the stability check above which a
-/// measurement is flagged unstable [-].
+/// Relative spread of ω and S over the settings of the stability check (DBSCAN: link
+/// distances; spectral: slab and band) above which a measurement is flagged unstable [-].
 pub const STABILITY_TOLERANCE: f64 = 0.15;
 
 /// ω and S of a run, measured on the cracks formed up to an offset, with the stability check.
@@ -478,7 +478,8 @@ pub struct RunMeasurement {
     pub layer: Layer,
     /// The measurement with the configured options.
     pub measurement: Measurement,
-    /// The same at link distances of 1.5, 2 and 2.5 median crack sizes.
+    /// The same at the stability check's settings: DBSCAN, link distances of 1.5, 2 and 2.5
+    /// median crack sizes; spectral, slab and band × 0.75, 1, 1.25 (see `measure_stability`).
     pub stability: Stability,
     /// Whether ω and S moved by at most [`STABILITY_TOLERANCE`] across the stability check.
     pub stable: bool,

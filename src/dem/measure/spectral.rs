@@ -87,8 +87,12 @@ pub struct SpectralPeak {
     /// False-alarm probability 1 − (1 − exp(−power_norm_grid_max))^M of the grid's maximum, the
     /// statistic searched [-].
     pub false_alarm: f64,
-    /// false_alarm ≤ `max_false_alarm`: fractures are extracted only then.
+    /// false_alarm ≤ `max_false_alarm`.
     pub significant: bool,
+    /// The grid's maximum lies on the boundary of the scan (first or last spacing, |ω| = 5° or
+    /// 85°): not a resolved peak. Fractures are extracted only when `significant` and not
+    /// `on_edge`.
+    pub on_edge: bool,
     /// The global maximum of the grid was at spacing S/harmonic [-]: 1 when it was the
     /// fundamental, k when S = k × the maximum's spacing was kept by the harmonic rule (ω and
     /// S are then refined at the maximum, S = k × its spacing).
@@ -288,6 +292,7 @@ fn parabolic(a: f64, b: f64, c: f64) -> f64 {
 }
 
 /// Run the spectral method on the selected cracks.
+#[allow(clippy::needless_range_loop)]
 pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) -> SpectralResult {
     let empty = SpectralResult {
         peak: None,
@@ -315,7 +320,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     );
     let s_min = opts.s_min_m.unwrap_or(DEFAULT_S_MIN_FRACTION * t);
     let s_max = opts.s_max_m.unwrap_or(f64::INFINITY).min(0.5 * ly);
-    if !(s_max > s_min) || wx <= 0.0 {
+    if s_max.is_nan() || s_max <= s_min || wx <= 0.0 {
         return empty;
     }
     let bin = opts.bin_m.or(size).unwrap_or(0.05 * t);
@@ -465,6 +470,15 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         .max(1.0);
     // The statistic searched is the grid's maximum: its false-alarm probability.
     let false_alarm = -(n_trials * (-(-(p_grid_max / noise)).exp()).ln_1p()).exp_m1();
+    // A maximum on the boundary of the scan (first or last spacing, |ω| at 5° or 85°) is not a
+    // resolved peak: the true maximum may lie outside, e.g. a slow modulation of the damage
+    // zone at S ≥ S_max. No fractures are extracted from it.
+    let on_edge = bj == 0
+        || bj + 1 == n_s
+        || bi == 0
+        || bi + 1 == omegas.len()
+        || omegas[bi - 1] * omegas[bi] < 0.0
+        || omegas[bi + 1] * omegas[bi] < 0.0;
     let significant = false_alarm <= opts.max_false_alarm;
     let peak = SpectralPeak {
         omega_deg: omega.to_degrees(),
@@ -476,6 +490,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         n_trials,
         false_alarm,
         significant,
+        on_edge,
         harmonic,
         power_norm_grid_max: p_grid_max / noise,
         s_min_m: s_min,
@@ -484,7 +499,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         n_spacing: n_s,
         bin_m: bin,
     };
-    if !significant {
+    if !significant || on_edge {
         return SpectralResult {
             peak: Some(peak),
             ..empty
