@@ -19,7 +19,10 @@ fn project() -> tempfile::TempDir {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets");
     for f in fs::read_dir(&src).unwrap() {
         let p = f.unwrap().path();
-        if p.extension().is_some_and(|x| x == "csv") {
+        // the DEM-generated points change with every sweep; the tests pin Table 2 alone
+        if p.extension().is_some_and(|x| x == "csv")
+            && p.file_name().is_some_and(|n| n != "dem_generated.csv")
+        {
             fs::copy(&p, d.path().join("datasets").join(p.file_name().unwrap())).unwrap();
         }
     }
@@ -216,4 +219,126 @@ fn digitised_sidecar_is_picked_up_by_default() {
     let j: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(d.path().join("fits/x.json")).unwrap()).unwrap();
     assert_eq!(j["n_points"], 12);
+}
+
+/// A tiny shear box through the binary: `sim` adds no unstable point, `measure` and
+/// `sweep --measure-only` read the run back and write the comparison table and Figure 7.
+#[test]
+fn shear_box_sim_measure_and_sweep() {
+    let d = project();
+    let cfg = r#"
+[packing.shear_box]
+length_m = 300.0
+width_over_length = 0.5
+t_ref_over_length = 0.2
+diameters_across_t = 5
+seed = 3
+[time]
+gravity_m_s2 = [0.0, 0.0, -10.0]
+[experiment]
+kind = "shear_box"
+mode = "transtension"
+theta_deg = 20.0
+offset_m = 0.3
+settle_steps = 300
+progress_every_m = 0.03
+"#;
+    fs::create_dir_all(d.path().join("sims")).unwrap();
+    fs::write(d.path().join("sims/TT_20.toml"), cfg).unwrap();
+    let out = riedel(
+        d.path(),
+        &["sim", "sims/TT_20.toml", "--out", "runs/TT_20", "--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let run = d.path().join("runs/TT_20");
+    for f in [
+        "summary.json",
+        "progress.csv",
+        "measure_series.csv",
+        "cracks.csv",
+    ] {
+        assert!(run.join(f).exists(), "{f} missing");
+    }
+    parse_svg(&run.join("topview.svg"));
+    let j: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(j["spec"]["mode"], "transtension");
+    assert!(j["measurement"]["at_offset_m"].as_f64().unwrap() >= 0.3);
+    // a point reaches the dataset only with a complete, stable measurement
+    let ds = d.path().join("datasets/dem_generated.csv");
+    assert_eq!(
+        ds.exists(),
+        j["dataset_note"].is_null(),
+        "{}",
+        j["dataset_note"]
+    );
+    let out = riedel(
+        d.path(),
+        &["measure", "runs/TT_20", "--at-offset-m", "0.2", "--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap();
+    assert!((m["at_offset_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    let out = riedel(
+        d.path(),
+        &[
+            "sweep",
+            "sims/TT_20.toml",
+            "--measure-only",
+            "--out-root",
+            "runs",
+            "--reports",
+            "rep",
+            "--no-dataset",
+            "--quiet",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = fs::read_to_string(d.path().join("rep/table2_dem_vs_paper.csv")).unwrap();
+    assert!(table.starts_with("id,mode,theta_deg"));
+    // joined with Table 2's TT_20 (ω 28°)
+    assert!(
+        table
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("TT_20,transtension,20.0,")
+    );
+    assert!(table.contains(",28.0,"));
+    parse_svg(&d.path().join("rep/fig7_twist_vs_kratio.svg"));
+    parse_svg(&d.path().join("rep/dem_standard/topview_TT_20.svg"));
+    // a changed drive is refused by --measure-only
+    fs::write(
+        d.path().join("sims/TT_20.toml"),
+        cfg.replace("theta_deg = 20.0", "theta_deg = 25.0"),
+    )
+    .unwrap();
+    let out = riedel(
+        d.path(),
+        &[
+            "sweep",
+            "sims/TT_20.toml",
+            "--measure-only",
+            "--out-root",
+            "runs",
+            "--reports",
+            "rep",
+            "--no-dataset",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("was made with another drive"));
 }

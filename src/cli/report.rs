@@ -11,7 +11,7 @@ use super::Global;
 use super::data::{default_datasets, load_all};
 use super::fit::{fit_with_bootstrap, print_summary, with_threads, write_fit};
 use super::invert::{load_catalogue, summary_table, write_invert_outputs};
-use super::sweep::{sweep, write_tables};
+use super::sweep::{copy_topviews, sweep, write_tables};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_catalogue};
@@ -62,10 +62,9 @@ fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
     let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
     let runs: Vec<_> = swept.iter().map(|s| s.run.clone()).collect();
     write_tables(&runs, &table2, DEFAULT_POISSON, &quick)?;
+    copy_topviews(&swept, &quick)?;
     let mut set = EchelonSet::default();
     for s in &swept {
-        let svg = std::fs::read_to_string(s.out.join("topview.svg"))?;
-        write_string_atomic(&quick.join(format!("topview_{}.svg", s.run.id)), &svg)?;
         match &s.record {
             Ok(r) => {
                 let mut r = r.clone();
@@ -87,7 +86,15 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let reports = a.root.join("reports");
     let files = load_all(&default_datasets(&a.root)?)?;
     let mut set = files.clone();
-    if !a.no_dem {
+    let dem_dir = a.root.join(&a.dem_configs);
+    if a.no_dem {
+        g.info("--no-dem: no shear-box runs");
+    } else if !dem_dir.is_dir() {
+        g.info(format!(
+            "no shear-box configs in {}: the refit uses the dataset files only",
+            dem_dir.display()
+        ));
+    } else {
         let quick = quick_dem(&a, &reports, g)?;
         g.info(format!(
             "{} quick shear-box points added to the refit",

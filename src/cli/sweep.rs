@@ -32,7 +32,7 @@ pub struct SweepArgs {
     /// Do not simulate: measure the runs already in OUT_ROOT again.
     #[arg(long)]
     pub measure_only: bool,
-    /// Where the comparison table, Figure 7 and its points go.
+    /// Where the comparison table, Figure 7 and its points go (top views: REPORTS/dem_standard/).
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
     /// Dataset file the runs' points go to.
@@ -139,6 +139,17 @@ pub fn write_tables(runs: &[DemRun], table2: &EchelonSet, nu: f64, reports: &Pat
     Ok(())
 }
 
+/// Copy each run's `topview.svg` to `dir/topview_<id>.svg`.
+pub fn copy_topviews(swept: &[Swept], dir: &Path) -> Result<()> {
+    for s in swept {
+        let p = s.out.join("topview.svg");
+        let svg =
+            std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+        write_string_atomic(&dir.join(format!("topview_{}.svg", s.run.id)), &svg)?;
+    }
+    Ok(())
+}
+
 /// Run `riedel sweep`.
 pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     anyhow::ensure!(
@@ -156,6 +167,7 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     };
     let dataset = (!a.no_dataset).then_some(a.dataset.as_path());
     let swept = pool.install(|| sweep(&a.configs, &a.out_root, a.measure_only, dataset, &g))?;
+    copy_topviews(&swept, &a.reports.join("dem_standard"))?;
     let runs: Vec<DemRun> = swept.into_iter().map(|s| s.run).collect();
     let table2 = super::data::load_one(Path::new(super::data::TABLE2))?;
     write_tables(&runs, &table2, a.poisson, &a.reports)?;

@@ -162,7 +162,7 @@ fn draw<'a>(
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
         chart.draw_series(pts.iter().map(|p| {
             Text::new(
-                format!("{} (θ_D {}°)", p.id, p.theta_d_deg),
+                format!("{} (θ_D {:.0}°)", p.id, p.theta_d_deg),
                 (p.k_ratio, p.omega_deg + 1.5),
                 ("sans-serif", 11).into_font().color(&c),
             )

@@ -97,7 +97,7 @@ pub fn dataset_record(sum: &ShearBoxSummary, id: &str) -> Result<Record, String>
     };
     if !m.stable {
         return Err(format!(
-            "unstable measurement: ω moved by {} and S by {} across link distances 1.5–2.5 (tolerance {})",
+            "unstable measurement: ω moved by {} and S by {} across the stability check (tolerance {})",
             fmt_rel(m.stability.omega_rel_spread),
             fmt_rel(m.stability.spacing_rel_spread),
             shear_box::STABILITY_TOLERANCE
