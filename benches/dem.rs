@@ -152,7 +152,29 @@ fn cpu_report() {
     }
 }
 
+/// `DEM_STEPS=N cargo bench --bench dem`: `N` steps of the prism (compression set-up) at one
+/// thread inside one [`Sim::run`] call, for instruction counts: run the bench binary under
+/// `valgrind --tool=callgrind --toggle-collect='*Sim*run*'` and divide by the bond-steps printed.
+fn fixed_steps(n: u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut sim = prism();
+    let mut cracks = Vec::new();
+    pool.install(|| sim.run(n, &mut cracks).unwrap());
+    println!(
+        "prism, {n} steps: {} bond-steps, {} cracks",
+        sim.bond_steps,
+        cracks.len()
+    );
+}
+
 fn main() {
+    if let Some(n) = std::env::var_os("DEM_STEPS") {
+        fixed_steps(n.to_str().unwrap().parse().unwrap());
+        return;
+    }
     if std::env::var_os("DEM_CPU").is_some() {
         cpu_report();
         return;

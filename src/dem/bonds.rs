@@ -18,10 +18,11 @@
 //! for distant bonds (pen₀ < 0) the shear law is not exactly conservative, as in Yade.
 
 use super::cracks::CrackKind;
-use super::math::{V3, add, cross, dot, norm, norm2, scale, sub};
-use super::params::{LawConsts, Material};
+use super::math::{F2, Real, V3, add, cross, dot, norm, norm2, scale, sub};
+use super::params::LawConsts;
 
-/// A cohesive bond between particles `i < j` (40 B + its stiffness).
+/// A cohesive bond between particles `i < j` (40 B; its stiffness kn follows from the radii,
+/// [`stiffness`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bond {
     /// First particle.
@@ -30,21 +31,36 @@ pub struct Bond {
     pub j: u32,
     /// Penetration at bonding pen₀ = Ri + Rj − D_eq [m]: the equilibrium of the bond.
     pub pen0: f64,
-    /// Normal stiffness kn [N/m].
-    pub kn: f64,
     /// Shear force on j, in the bond's tangent plane [N].
     pub shear: V3,
 }
 
-/// The force a pair exerts, written by the laws into per-pair scratch and gathered per particle.
+/// Normal stiffness of a pair kn = 2·E·Ri·Rj/(Ri + Rj) [N/m] (paper Eq. 2), computed as
+/// [`crate::dem::Material::kn`] does (bit-identical).
+#[inline(always)]
+pub fn stiffness<T: Real>(law: &LawConsts, ri: T, rj: T) -> T {
+    T::splat(2.0 * law.young_pa) * ri * rj / (ri + rj)
+}
+
+/// The force a pair exerts, written by the laws into per-pair scratch (56 B) and gathered per
+/// particle. The torque on either particle is (R − ½·pen)·(n × F_i), R its radius
+/// ([`PairForce::torque`]): the force acts at the contact point x_i + (Ri − ½·pen)·n.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PairForce {
     /// Force on i [N]; the force on j is its opposite.
     pub f_i: V3,
-    /// Torque on i [N·m].
-    pub t_i: V3,
-    /// Torque on j [N·m].
-    pub t_j: V3,
+    /// n × F_i [N].
+    pub n_x_f: V3,
+    /// Penetration Ri + Rj − D [m].
+    pub pen: f64,
+}
+
+impl PairForce {
+    /// Torque on the pair's particle of radius `r` [m], i or j [N·m].
+    #[inline(always)]
+    pub fn torque(&self, r: f64) -> V3 {
+        scale(self.n_x_f, r - 0.5 * self.pen)
+    }
 }
 
 /// A bond broken by the law this step (the caller turns it into a [`crate::dem::CrackEvent`]).
@@ -75,21 +91,37 @@ pub struct Kinematics<'a> {
     pub dt: f64,
 }
 
-/// Geometry of a pair at the current positions.
+impl<'a> Kinematics<'a> {
+    /// The same slices cut to the length of `pos`, so that one bounds check per particle index
+    /// covers all of them in the hot loops (panics if one is shorter).
+    #[inline(always)]
+    pub fn same_len(self) -> Self {
+        let n = self.pos.len();
+        Kinematics {
+            pos: self.pos,
+            vel: &self.vel[..n],
+            ang_vel: &self.ang_vel[..n],
+            radius: &self.radius[..n],
+            dt: self.dt,
+        }
+    }
+}
+
+/// Geometry of a pair at the current positions, in `f64` or in two lanes ([`F2`]).
 #[derive(Debug, Clone, Copy)]
-pub struct PairGeom {
+pub struct PairGeom<T = f64> {
     /// Unit normal from i to j [-].
-    pub n: V3,
+    pub n: [T; 3],
     /// Centre distance D [m].
-    pub dist: f64,
+    pub dist: T,
     /// 1/D [1/m].
-    pub inv_dist: f64,
+    pub inv_dist: T,
     /// Penetration Ri + Rj − D [m].
-    pub pen: f64,
+    pub pen: T,
     /// Radius of i [m].
-    pub ri: f64,
+    pub ri: T,
     /// Radius of j [m].
-    pub rj: f64,
+    pub rj: T,
 }
 
 impl PairGeom {
@@ -100,13 +132,12 @@ impl PairGeom {
     }
 }
 
-/// Geometry of pair (i, j).
+/// Geometry of a pair from the centres `xi`, `xj` [m] and radii `ri`, `rj` [m].
 #[inline(always)]
-pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
-    let d = sub(k.pos[j], k.pos[i]);
+pub fn geom<T: Real>(xi: [T; 3], xj: [T; 3], ri: T, rj: T) -> PairGeom<T> {
+    let d = sub(xj, xi);
     let dist = norm(d);
-    let inv_dist = 1.0 / dist;
-    let (ri, rj) = (k.radius[i], k.radius[j]);
+    let inv_dist = T::splat(1.0) / dist;
     PairGeom {
         n: scale(d, inv_dist),
         dist,
@@ -115,6 +146,12 @@ pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
         ri,
         rj,
     }
+}
+
+/// Geometry of pair (i, j).
+#[inline(always)]
+pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
+    geom(k.pos[i], k.pos[j], k.radius[i], k.radius[j])
 }
 
 /// Carry the shear force `s` [N] of pair (i, j) over one step and add −ks·Δu_s.
@@ -131,13 +168,19 @@ pub fn pair_geom(k: &Kinematics, i: usize, j: usize) -> PairGeom {
 /// ```
 #[inline(always)]
 pub fn update_shear(k: &Kinematics, i: usize, j: usize, g: &PairGeom, s: V3, ks: f64) -> V3 {
-    let dt = k.dt;
-    let (wi, wj) = (k.ang_vel[i], k.ang_vel[j]);
+    let v = [k.vel[i], k.vel[j], k.ang_vel[i], k.ang_vel[j]];
+    shear_step(g, v, s, ks, k.dt)
+}
+
+/// [`update_shear`] on loaded values: `v` = [v_i, v_j, ω_i, ω_j] [m/s, rad/s], `dt` [s].
+#[inline(always)]
+pub fn shear_step<T: Real>(g: &PairGeom<T>, v: [[T; 3]; 4], s: [T; 3], ks: T, dt: f64) -> [T; 3] {
+    let [vi, vj, wi, wj] = v;
     let n = g.n;
-    let dv = sub(k.vel[j], k.vel[i]);
-    let orth = scale(cross(n, dv), dt * g.inv_dist);
+    let dv = sub(vj, vi);
+    let orth = scale(cross(n, dv), T::splat(dt) * g.inv_dist);
     let mut s = sub(s, cross(s, orth));
-    let twist = scale(n, 0.5 * dt * dot(add(wi, wj), n));
+    let twist = scale(n, T::splat(0.5 * dt) * dot(add(wi, wj), n));
     s = sub(s, cross(s, twist));
     s = sub(s, scale(n, dot(n, s)));
     // tangential relative velocity of the contact surfaces of j with respect to i, Yade's
@@ -146,19 +189,75 @@ pub fn update_shear(k: &Kinematics, i: usize, j: usize, g: &PairGeom, s: V3, ks:
     let dv_t = sub(dv, scale(n, dot(n, dv)));
     let spin = add(scale(wi, g.ri), scale(wj, g.rj));
     let vs = sub(scale(dv_t, alpha), cross(spin, n));
-    sub(s, scale(vs, ks * dt))
+    sub(s, scale(vs, ks * T::splat(dt)))
 }
 
-/// The force on i and the torques from a normal force `fn_n` [N] (positive in compression) and
-/// a shear force `s` on j [N].
+/// The force on i and n × F_i from a normal force `fn_n` [N] (positive in compression) and a
+/// shear force `s` on j [N], in `f64` or lanes: (F_i, n × F_i).
+#[inline(always)]
+pub fn force_and_moment<T: Real>(g: &PairGeom<T>, fn_n: T, s: [T; 3]) -> ([T; 3], [T; 3]) {
+    let f_i = scale(add(scale(g.n, fn_n), s), T::splat(-1.0));
+    (f_i, cross(g.n, f_i))
+}
+
+/// The pair force from a normal force `fn_n` [N] (positive in compression) and a shear force
+/// `s` on j [N].
 #[inline(always)]
 pub fn pair_force(g: &PairGeom, fn_n: f64, s: V3) -> PairForce {
-    let f_i = scale(add(scale(g.n, fn_n), s), -1.0);
-    let nf = cross(g.n, f_i);
+    let (f_i, n_x_f) = force_and_moment(g, fn_n, s);
     PairForce {
         f_i,
-        t_i: scale(nf, g.ri - 0.5 * g.pen),
-        t_j: scale(nf, g.rj - 0.5 * g.pen),
+        n_x_f,
+        pen: g.pen,
+    }
+}
+
+/// The intact-bond part of the law, in `f64` or lanes: geometry, Fn, the updated Fs and the two
+/// failure tests. Shared by [`bond_force`] and [`bond_forces`] so that both compute the same bits.
+struct Trial<T> {
+    g: PairGeom<T>,
+    kn: T,
+    ks: T,
+    fn_n: T,
+    /// −t·A_int: tensile failure when Fn < it [N].
+    fn_min: T,
+    s: [T; 3],
+    fs2: T,
+    /// c·A_int + Fn·tanφ_b [N].
+    fs_max: T,
+}
+
+#[inline(always)]
+fn trial<T: Real>(
+    x: [[T; 3]; 2],
+    r: [T; 2],
+    v: [[T; 3]; 4],
+    pen0: T,
+    shear: [T; 3],
+    law: &LawConsts,
+    dt: f64,
+) -> Trial<T> {
+    let g = geom(x[0], x[1], r[0], r[1]);
+    let kn = stiffness(law, r[0], r[1]);
+    let dd = g.pen - pen0;
+    let fn_n = kn * dd;
+    let ks = T::splat(law.ks_over_kn) * kn;
+    // A_int = π·min(Ri, Rj)², as Material::area
+    let rmin = r[0].min(r[1]);
+    let area = T::splat(std::f64::consts::PI) * rmin * rmin;
+    let fn_min = T::splat(-law.tensile_pa) * area;
+    let s = shear_step(&g, v, shear, ks, dt);
+    let fs2 = norm2(s);
+    let fs_max = T::splat(law.cohesion_pa) * area + fn_n * T::splat(law.tan_bond);
+    Trial {
+        g,
+        kn,
+        ks,
+        fn_n,
+        fn_min,
+        s,
+        fs2,
+        fs_max,
     }
 }
 
@@ -169,13 +268,19 @@ pub fn pair_force(g: &PairGeom, fn_n: f64, s: V3) -> PairForce {
 #[inline(always)]
 pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, Option<Break>) {
     let (i, j) = (b.i as usize, b.j as usize);
-    let g = pair_geom(k, i, j);
-    let dd = g.pen - b.pen0;
-    let fn_n = b.kn * dd;
-    let ks = law.ks_over_kn * b.kn;
-    let area = Material::area(g.ri, g.rj);
-    if fn_n < -law.tensile_pa * area {
-        let energy_j = 0.5 * (fn_n * fn_n / b.kn + norm2(b.shear) / ks);
+    let v = [k.vel[i], k.vel[j], k.ang_vel[i], k.ang_vel[j]];
+    let t = trial(
+        [k.pos[i], k.pos[j]],
+        [k.radius[i], k.radius[j]],
+        v,
+        b.pen0,
+        b.shear,
+        law,
+        k.dt,
+    );
+    let (g, fn_n) = (t.g, t.fn_n);
+    if fn_n < t.fn_min {
+        let energy_j = 0.5 * (fn_n * fn_n / t.kn + norm2(b.shear) / t.ks);
         let brk = Break {
             kind: CrackKind::Tensile,
             point: g.point(k.pos[i]),
@@ -184,14 +289,12 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
         };
         return (PairForce::default(), Some(brk));
     }
-    let mut s = update_shear(k, i, j, &g, b.shear, ks);
-    let fs2 = norm2(s);
-    let fs_max = law.cohesion_pa * area + fn_n * law.tan_bond;
+    let mut s = t.s;
     let mut brk = None;
     // |Fs| > Fs,max without a square root on the intact path
-    if fs_max < 0.0 || fs2 > fs_max * fs_max {
-        let fs = fs2.sqrt();
-        let energy_j = 0.5 * (fn_n * fn_n / b.kn + fs * fs / ks);
+    if t.fs_max < 0.0 || t.fs2 > t.fs_max * t.fs_max {
+        let fs = t.fs2.sqrt();
+        let energy_j = 0.5 * (fn_n * fn_n / t.kn + fs * fs / t.ks);
         brk = Some(Break {
             kind: CrackKind::Shear,
             point: g.point(k.pos[i]),
@@ -209,16 +312,100 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
     (pair_force(&g, fn_n, s), brk)
 }
 
+/// The cohesive law over a run of bonds, two at a time in [`F2`] lanes (bit-identical to
+/// [`bond_force`] per bond, which takes over for a pair of bonds where one breaks and for an odd
+/// last bond). `out[m]` receives bond m's force; breaks are pushed as (`base` + m, break).
+pub fn bond_forces(
+    bonds: &mut [Bond],
+    out: &mut [PairForce],
+    k: &Kinematics,
+    law: &LawConsts,
+    base: u32,
+    broken: &mut Vec<(u32, Break)>,
+) {
+    assert_eq!(bonds.len(), out.len());
+    let k = k.same_len();
+    let (pos, vel, w, rad) = (k.pos, k.vel, k.ang_vel, k.radius);
+    let scalar = |m: usize, b: &mut Bond, o: &mut PairForce, broken: &mut Vec<(u32, Break)>| {
+        let (f, brk) = bond_force(b, &k, law);
+        *o = f;
+        if let Some(x) = brk {
+            broken.push((base + m as u32, x));
+        }
+    };
+    let mut bs = bonds.chunks_exact_mut(2);
+    let mut os = out.chunks_exact_mut(2);
+    let mut m = 0;
+    for (b2, o2) in (&mut bs).zip(&mut os) {
+        let [b0, b1] = b2 else { unreachable!() };
+        let (i0, j0, i1, j1) = (b0.i as usize, b0.j as usize, b1.i as usize, b1.j as usize);
+        let (xi0, xj0, xi1, xj1) = (pos[i0], pos[j0], pos[i1], pos[j1]);
+        let l3 = |a: V3, b: V3| [F2::new(a[0], b[0]), F2::new(a[1], b[1]), F2::new(a[2], b[2])];
+        let t = trial(
+            [l3(xi0, xi1), l3(xj0, xj1)],
+            [F2::new(rad[i0], rad[i1]), F2::new(rad[j0], rad[j1])],
+            [
+                l3(vel[i0], vel[i1]),
+                l3(vel[j0], vel[j1]),
+                l3(w[i0], w[i1]),
+                l3(w[j0], w[j1]),
+            ],
+            F2::new(b0.pen0, b1.pen0),
+            l3(b0.shear, b1.shear),
+            law,
+            k.dt,
+        );
+        // any failure (tensile, or shear: Fs,max < 0 or |Fs|² > Fs,max²) → the scalar law
+        let fails = t.fn_n.lt_mask(t.fn_min)
+            | t.fs_max.lt_mask(F2::splat(0.0))
+            | (t.fs_max * t.fs_max).lt_mask(t.fs2);
+        if fails != 0 {
+            let [o0, o1] = o2 else { unreachable!() };
+            scalar(m, b0, o0, broken);
+            scalar(m + 1, b1, o1, broken);
+        } else {
+            let (f, nf) = force_and_moment(&t.g, t.fn_n, t.s);
+            let un = |v: [F2; 3]| {
+                let (x, y, z) = (v[0].lanes(), v[1].lanes(), v[2].lanes());
+                ([x[0], y[0], z[0]], [x[1], y[1], z[1]])
+            };
+            let (s0, s1) = un(t.s);
+            let (f0, f1) = un(f);
+            let (n0, n1) = un(nf);
+            let pen = t.g.pen.lanes();
+            b0.shear = s0;
+            b1.shear = s1;
+            o2[0] = PairForce {
+                f_i: f0,
+                n_x_f: n0,
+                pen: pen[0],
+            };
+            o2[1] = PairForce {
+                f_i: f1,
+                n_x_f: n1,
+                pen: pen[1],
+            };
+        }
+        m += 2;
+    }
+    for (b, o) in bs.into_remainder().iter_mut().zip(os.into_remainder()) {
+        scalar(m, b, o, broken);
+        m += 1;
+    }
+}
+
 /// Elastic energy stored in a bond ½·kn·ΔD² + ½·|Fs|²/ks [J].
 pub fn bond_energy(b: &Bond, k: &Kinematics, law: &LawConsts) -> f64 {
     let g = pair_geom(k, b.i as usize, b.j as usize);
+    let kn = stiffness(law, g.ri, g.rj);
     let dd = g.pen - b.pen0;
-    0.5 * b.kn * dd * dd + 0.5 * norm2(b.shear) / (law.ks_over_kn * b.kn)
+    0.5 * kn * dd * dd + 0.5 * norm2(b.shear) / (law.ks_over_kn * kn)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dem::params::Material;
 
     const R: f64 = 1e-3;
 
@@ -232,12 +419,11 @@ mod tests {
         }
     }
 
-    fn bond_at_touch(m: &Material) -> Bond {
+    fn bond_at_touch() -> Bond {
         Bond {
             i: 0,
             j: 1,
             pen0: 0.0,
-            kn: m.kn(R, R),
             shear: [0.0; 3],
         }
     }
@@ -246,7 +432,7 @@ mod tests {
     fn normal_stiffness_is_kn_delta() {
         let m = Material::default();
         let law = m.law();
-        let mut b = bond_at_touch(&m);
+        let mut b = bond_at_touch();
         let delta = 1e-7;
         let pos = [[0.0; 3], [2.0 * R - delta, 0.0, 0.0]];
         let z = [[0.0; 3]; 2];
@@ -255,7 +441,7 @@ mod tests {
         let kn = 2.0 * 15e9 * R * R / (2.0 * R);
         assert!((f.f_i[0] + kn * delta).abs() < 1e-9 * kn * delta, "{f:?}");
         assert_eq!(f.f_i[1], 0.0);
-        assert_eq!(f.t_i, [0.0; 3]);
+        assert_eq!(f.torque(R), [0.0; 3]);
     }
 
     #[test]
@@ -266,7 +452,7 @@ mod tests {
         let limit = m.tensile_strength_pa * std::f64::consts::PI * R * R / kn; // stretch at break
         let z = [[0.0; 3]; 2];
         for (factor, breaks) in [(0.999, false), (1.001, true)] {
-            let mut b = bond_at_touch(&m);
+            let mut b = bond_at_touch();
             let pos = [[0.0; 3], [2.0 * R + factor * limit, 0.0, 0.0]];
             let (f, brk) = bond_force(&mut b, &kin(&pos, &z, &z, &[R, R], 1e-8), &law);
             assert_eq!(brk.is_some(), breaks, "factor {factor}");
@@ -295,7 +481,7 @@ mod tests {
         let dt = 1e-8;
         let z = [[0.0; 3]; 2];
         for (factor, breaks) in [(0.999, false), (1.001, true)] {
-            let mut b = bond_at_touch(&m);
+            let mut b = bond_at_touch();
             let alpha = 2.0 * R / (2.0 * R - delta); // Yade's translation scaling (Ri + Rj)/D
             let u = factor * cap / (ks * dt * alpha); // tangential speed of j along y
             let pos = [[0.0; 3], [2.0 * R - delta, 0.0, 0.0]];
@@ -313,9 +499,8 @@ mod tests {
                 assert!((fs - factor * cap).abs() < 1e-6 * cap, "{fs} vs {cap}");
                 // force on j is +shear, on i −shear; torques from the shear force
                 assert!((f.f_i[1] + b.shear[1]).abs() < 1e-9 * fs);
-                assert!(
-                    f.t_i[2].abs() > 0.0 && (f.t_i[2] - f.t_j[2]).abs() < 1e-9 * f.t_i[2].abs()
-                );
+                let (ti, tj) = (f.torque(R), f.torque(R));
+                assert!(ti[2].abs() > 0.0 && (ti[2] - tj[2]).abs() < 1e-9 * ti[2].abs());
             }
         }
     }
@@ -338,7 +523,6 @@ mod tests {
             i: 0,
             j: 1,
             pen0: 0.0,
-            kn: m.kn(R, R),
             shear: [0.0, 1.0, 0.0],
         };
         // correct the previous positions: x_prev = x − v·dt is the leapfrog one
@@ -346,5 +530,74 @@ mod tests {
         let n = [th.cos(), th.sin(), 0.0];
         assert!(dot(b.shear, n).abs() < 1e-12);
         assert!((norm(b.shear) - 1.0).abs() < 1e-5, "{:?}", b.shear);
+    }
+
+    #[test]
+    fn stiffness_is_material_kn() {
+        let m = Material::default();
+        for (a, b) in [(R, R), (0.7 * R, 1.3 * R), (1.9e-3, 2.3e-4)] {
+            assert_eq!(stiffness(&m.law(), a, b).to_bits(), m.kn(a, b).to_bits());
+        }
+    }
+
+    /// The two-lane law gives the bits of the scalar one, on intact bonds and on bonds that
+    /// break in tension or in shear (mixed in one pair of lanes), with an odd count.
+    #[test]
+    fn lanes_are_bit_identical_to_the_scalar_law() {
+        use rand::Rng as _;
+        let m = Material::default();
+        let law = m.law();
+        let mut rng = crate::rng::stream(3, 0);
+        let mut u = |lo: f64, hi: f64| rng.random_range(lo..hi);
+        let n = 61;
+        let pos: Vec<V3> = (0..n)
+            .map(|k| [k as f64 * 1.9 * R + u(-1e-5, 1e-5), u(-1e-5, 1e-5), u(-1e-5, 1e-5)])
+            .collect();
+        let vel: Vec<V3> = (0..n).map(|_| [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)]).collect();
+        let w: Vec<V3> = (0..n).map(|_| [u(-1e3, 1e3), u(-1e3, 1e3), u(-1e3, 1e3)]).collect();
+        let rad: Vec<f64> = (0..n).map(|_| u(0.9 * R, 1.1 * R)).collect();
+        let mut bonds: Vec<Bond> = (0..n - 1)
+            .map(|k| {
+                // spread pen₀ and Fs so that some bonds break in tension and some in shear
+                let d = norm(sub(pos[k + 1], pos[k]));
+                let pen0 = rad[k] + rad[k + 1] - d + u(-1e-6, 1.2e-6);
+                let s = u(0.0, 160.0);
+                Bond {
+                    i: k as u32,
+                    j: k as u32 + 1,
+                    pen0,
+                    shear: [0.0, s, u(-s, s)],
+                }
+            })
+            .collect();
+        let k = kin(&pos, &vel, &w, &rad, 1e-7);
+        let mut scalar_bonds = bonds.clone();
+        let scalar: Vec<_> = scalar_bonds
+            .iter_mut()
+            .map(|b| bond_force(b, &k, &law))
+            .collect();
+        let mut out = vec![PairForce::default(); bonds.len()];
+        let mut broken = Vec::new();
+        bond_forces(&mut bonds, &mut out, &k, &law, 10, &mut broken);
+        let kinds: Vec<_> = scalar.iter().filter_map(|x| x.1.map(|b| b.kind)).collect();
+        assert!(kinds.contains(&CrackKind::Tensile) && kinds.contains(&CrackKind::Shear));
+        assert!(kinds.len() < bonds.len() / 2, "most bonds intact: {}", kinds.len());
+        let bits = |f: &PairForce| {
+            let mut v: Vec<u64> = f.f_i.iter().chain(&f.n_x_f).map(|x| x.to_bits()).collect();
+            v.push(f.pen.to_bits());
+            v
+        };
+        for (m, ((sf, _), o)) in scalar.iter().zip(&out).enumerate() {
+            assert_eq!(bits(sf), bits(o), "bond {m}");
+        }
+        let sb: Vec<_> = scalar_bonds.iter().map(|b| b.shear.map(f64::to_bits)).collect();
+        let lb: Vec<_> = bonds.iter().map(|b| b.shear.map(f64::to_bits)).collect();
+        assert_eq!(sb, lb);
+        let expect: Vec<_> = scalar
+            .iter()
+            .enumerate()
+            .filter_map(|(m, x)| x.1.map(|b| (10 + m as u32, b)))
+            .collect();
+        assert_eq!(broken, expect);
     }
 }

@@ -8,7 +8,7 @@
 //! A bond broken in shear becomes an active contact that keeps its pen₀ (Yade keeps the same
 //! interaction, no longer cohesive), so in tension it separates at the next step.
 
-use super::bonds::{Kinematics, PairForce, pair_force, pair_geom, update_shear};
+use super::bonds::{Kinematics, PairForce, pair_force, pair_geom, stiffness, update_shear};
 use super::math::{norm2, scale};
 use super::params::LawConsts;
 
@@ -52,7 +52,7 @@ pub fn contact_force(c: &mut Contact, k: &Kinematics, law: &LawConsts) -> PairFo
         if g.pen >= 0.0 {
             c.active = true;
             c.pen0 = g.pen;
-            c.kn = 2.0 * law.young_pa * g.ri * g.rj / (g.ri + g.rj);
+            c.kn = stiffness(law, g.ri, g.rj);
             c.shear = [0.0; 3];
         }
         return PairForce::default();

@@ -18,59 +18,82 @@ use super::particles::{GroupMotion, Particles};
 /// Particles per parallel task.
 pub const CHUNK: usize = 512;
 
-/// Compressed adjacency: the pairs touching each particle, in increasing pair order.
-/// Entry = pair index·2 + side (0: the particle is the pair's i, 1: its j).
+/// The pairs touching each particle, for a pair list sorted by (i, j).
+///
+/// The pairs where particle k is the first (i = k) are contiguous in such a list: `own`
+/// gives their range, n + 1 offsets. Those where k is the second (j = k) are listed in
+/// `entries` (one pair index each, increasing), CSR by `start`. The j-side pairs (i < k) all
+/// come before the i-side ones (i = k), so [`Adjacency::of`] yields both in increasing pair
+/// order. 4 B per pair + 8 B per particle.
 #[derive(Debug, Clone, Default)]
 pub struct Adjacency {
+    own: Vec<u32>,
     start: Vec<u32>,
     entries: Vec<u32>,
 }
 
 impl Adjacency {
-    /// Build from the pairs' (i, j), for `n` particles (counting sort, deterministic).
+    /// Build from the pairs' (i, j), for `n` particles (counting sort, deterministic). Panics
+    /// unless i < j < n and the pairs are sorted by i.
     pub fn build(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> Self {
+        let mut own = vec![0u32; n + 1];
         let mut start = vec![0u32; n + 1];
+        let mut prev_i = 0;
         for (i, j) in pairs.clone() {
-            start[i as usize + 1] += 1;
+            assert!(
+                i >= prev_i && i < j && (j as usize) < n,
+                "pair ({i}, {j}) out of order"
+            );
+            prev_i = i;
+            own[i as usize + 1] += 1;
             start[j as usize + 1] += 1;
         }
         for k in 0..n {
+            own[k + 1] += own[k];
             start[k + 1] += start[k];
         }
         let mut fill = start.clone();
         let mut entries = vec![0u32; start[n] as usize];
-        for (p, (i, j)) in pairs.enumerate() {
-            entries[fill[i as usize] as usize] = (p as u32) << 1;
-            fill[i as usize] += 1;
-            entries[fill[j as usize] as usize] = ((p as u32) << 1) | 1;
+        for (p, (_, j)) in pairs.enumerate() {
+            entries[fill[j as usize] as usize] = p as u32;
             fill[j as usize] += 1;
         }
-        Adjacency { start, entries }
+        Adjacency {
+            own,
+            start,
+            entries,
+        }
     }
 
-    /// Entries of particle `k`.
+    /// Pairs touching particle `k`: (the pairs (·, k), the range of the pairs (k, ·)), both
+    /// increasing, the first all below the second.
     #[inline(always)]
-    pub fn of(&self, k: usize) -> &[u32] {
-        &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
+    pub fn of(&self, k: usize) -> (&[u32], std::ops::Range<usize>) {
+        (
+            &self.entries[self.start[k] as usize..self.start[k + 1] as usize],
+            self.own[k] as usize..self.own[k + 1] as usize,
+        )
     }
 
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        4 * (self.start.capacity() + self.entries.capacity())
+        4 * (self.own.capacity() + self.start.capacity() + self.entries.capacity())
     }
 }
 
+/// Add particle `k`'s share of the pair forces `out` to `f` and `t` in increasing pair order;
+/// `r` is its radius [m] (the torque arm R − ½·pen).
 #[inline(always)]
-fn gather(k: usize, out: &[PairForce], adj: &Adjacency, f: &mut V3, t: &mut V3) {
-    for &e in adj.of(k) {
-        let o = &out[(e >> 1) as usize];
-        if e & 1 == 0 {
-            *f = add(*f, o.f_i);
-            *t = add(*t, o.t_i);
-        } else {
-            *f = sub(*f, o.f_i);
-            *t = add(*t, o.t_j);
-        }
+fn gather(k: usize, r: f64, out: &[PairForce], adj: &Adjacency, f: &mut V3, t: &mut V3) {
+    let (as_j, as_i) = adj.of(k);
+    for &p in as_j {
+        let o = &out[p as usize];
+        *f = sub(*f, o.f_i);
+        *t = add(*t, o.torque(r));
+    }
+    for o in &out[as_i] {
+        *f = add(*f, o.f_i);
+        *t = add(*t, o.torque(r));
     }
 }
 
@@ -107,9 +130,9 @@ pub fn gather_and_integrate(
         inv_mass,
         inv_inertia,
         group,
-        ..
+        radius,
     } = p;
-    let (inv_mass, inv_inertia, group) = (&*inv_mass, &*inv_inertia, &*group);
+    let (inv_mass, inv_inertia, group, radius) = (&*inv_mass, &*inv_inertia, &*group, &*radius);
     (
         pos.par_chunks_mut(CHUNK),
         vel.par_chunks_mut(CHUNK),
@@ -125,8 +148,9 @@ pub fn gather_and_integrate(
                 let idx = c * CHUNK + k;
                 let mut f = [0.0; 3];
                 let mut t = [0.0; 3];
-                gather(idx, out.bond_out, out.bond_adj, &mut f, &mut t);
-                gather(idx, out.contact_out, out.contact_adj, &mut f, &mut t);
+                let r = radius[idx];
+                gather(idx, r, out.bond_out, out.bond_adj, &mut f, &mut t);
+                gather(idx, r, out.contact_out, out.contact_adj, &mut f, &mut t);
                 fs[k] = f;
                 ts[k] = t;
                 let gm = &groups[group[idx] as usize];

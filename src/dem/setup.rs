@@ -18,7 +18,6 @@ pub fn create_bonds(p: &Particles, m: &Material) -> Vec<Bond> {
                 i,
                 j,
                 pen0: ri + rj - d,
-                kn: m.kn(ri, rj),
                 shear: [0.0; 3],
             }
         })
@@ -43,13 +42,14 @@ pub fn critical_time_step(p: &Particles, bonds: &[Bond], m: &Material) -> (f64, 
         let d = sub(p.pos[j], p.pos[i]);
         let dist = norm(d);
         let nrm = [d[0] / dist, d[1] / dist, d[2] / dist];
-        let ks = m.ks_over_kn * b.kn;
+        let kn = m.kn(p.radius[i], p.radius[j]);
+        let ks = m.ks_over_kn * kn;
         let pen = p.radius[i] + p.radius[j] - dist;
         let (li, lj) = (p.radius[i] - 0.5 * pen, p.radius[j] - 0.5 * pen);
         debug_assert!((dot(nrm, nrm) - 1.0).abs() < 1e-9);
         for a in 0..3 {
             let na2 = nrm[a] * nrm[a];
-            let k = b.kn * na2 + ks * (1.0 - na2);
+            let k = kn * na2 + ks * (1.0 - na2);
             kt[i][a] += k;
             kt[j][a] += k;
             kr[i][a] += ks * li * li * (1.0 - na2);

@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
-use super::bonds::{Bond, Break, Kinematics, PairForce, bond_energy, bond_force};
+use super::bonds::{Bond, Break, Kinematics, PairForce, bond_energy, bond_forces};
 use super::contacts::{Contact, contact_energy, contact_force};
 use super::cracks::{CrackEvent, CrackKind};
 use super::error::DemError;
@@ -286,13 +286,7 @@ impl Sim {
                 .enumerate()
                 .flat_map_iter(|(c, (bs, outs))| {
                     let mut v = Vec::new();
-                    for (m, (b, o)) in bs.iter_mut().zip(outs.iter_mut()).enumerate() {
-                        let (f, brk) = bond_force(b, &k, &law);
-                        *o = f;
-                        if let Some(x) = brk {
-                            v.push(((c * PAIR_CHUNK + m) as u32, x));
-                        }
-                    }
+                    bond_forces(bs, outs, &k, &law, (c * PAIR_CHUNK) as u32, &mut v);
                     v
                 })
                 .collect();
@@ -387,7 +381,7 @@ impl Sim {
                         i: b.i,
                         j: b.j,
                         pen0: b.pen0,
-                        kn: b.kn,
+                        kn: self.material.kn(ri, rj),
                         shear: b.shear,
                         active: true,
                     });
@@ -463,15 +457,16 @@ impl Sim {
         self.contacts.iter().filter(|c| c.active).count()
     }
 
-    /// Bytes held by the particle state and its per-particle workspace.
+    /// Bytes held by the particle state and its per-particle workspace: state and reference
+    /// position, and the two offset arrays of each of the bond and contact adjacencies [B].
     pub fn bytes_particles(&self) -> usize {
         let n = self.particles.len();
-        n * (5 * 24 + 3 * 8 + 2) + n * 24 + 2 * 4 * (n + 1)
+        n * (5 * 24 + 3 * 8 + 2) + n * 24 + 2 * 2 * 4 * (n + 1)
     }
 
-    /// Bytes per bond: the bond, its scratch and its two adjacency entries.
+    /// Bytes per bond: the bond (40 B), its scratch (56 B) and its adjacency entry (4 B) [B].
     pub fn bytes_per_bond() -> usize {
-        std::mem::size_of::<Bond>() + std::mem::size_of::<PairForce>() + 8
+        std::mem::size_of::<Bond>() + std::mem::size_of::<PairForce>() + 4
     }
 }
 
@@ -501,7 +496,7 @@ mod tests {
     fn bonded_pair_oscillates_at_sqrt_kn_over_m_eff() {
         let mut s = pair_sim(1e-9, 0.0);
         assert_eq!(s.bonds.len(), 1);
-        let kn = s.bonds[0].kn;
+        let kn = s.material.kn(s.particles.radius[0], s.particles.radius[1]);
         let (m1, m2) = (s.particles.mass(0), s.particles.mass(1));
         let period = 2.0 * std::f64::consts::PI * (m1 * m2 / (m1 + m2) / kn).sqrt();
         s.params.dt_s = period / 400.0;
