@@ -152,21 +152,37 @@ fn cpu_report() {
     }
 }
 
-/// `DEM_STEPS=N cargo bench --bench dem`: `N` steps of the prism (compression set-up) at one
-/// thread inside one [`Sim::run`] call, for instruction counts: run the bench binary under
-/// `valgrind --tool=callgrind --toggle-collect='*Sim*run*'` and divide by the bond-steps printed.
+/// `DEM_STEPS=N cargo bench --bench dem`: `N` steps of the prism (compression set-up; with
+/// `DEM_LATTICE=n`, of an n-particle lattice) at one thread (`DEM_THREADS`) inside one
+/// [`Sim::run`] call, printing the CPU time per bond-step; for instruction counts run the bench
+/// binary under `valgrind --tool=callgrind --toggle-collect='*Sim*run*'` and divide by the
+/// bond-steps printed.
 fn fixed_steps(n: u64) {
+    let var = |name: &str| {
+        std::env::var(name)
+            .ok()
+            .map(|v| v.parse::<usize>().unwrap())
+    };
+    let threads = var("DEM_THREADS").unwrap_or(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
+        .num_threads(threads)
         .build()
         .unwrap();
-    let mut sim = prism();
+    let (mut sim, what) = match var("DEM_LATTICE") {
+        Some(np) => (lattice(np, 1), format!("lattice {np}")),
+        None => (prism(), "prism".to_string()),
+    };
     let mut cracks = Vec::new();
+    let (t0, c0) = (std::time::Instant::now(), cpu_s());
     pool.install(|| sim.run(n, &mut cracks).unwrap());
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let bs = sim.bond_steps as f64;
     println!(
-        "prism, {n} steps: {} bond-steps, {} cracks",
+        "{what}, {threads} thread(s), {n} steps: {} bond-steps, {} cracks, {:.1} ns CPU, {:.1} ns wall per bond-step",
         sim.bond_steps,
-        cracks.len()
+        cracks.len(),
+        cpu * 1e9 / bs,
+        wall * 1e9 / bs
     );
 }
 

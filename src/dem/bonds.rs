@@ -18,7 +18,7 @@
 //! for distant bonds (pen₀ < 0) the shear law is not exactly conservative, as in Yade.
 
 use super::cracks::CrackKind;
-use super::math::{F2, Real, V3, add, cross, dot, norm, norm2, scale, sub};
+use super::math::{F4, Lanes, Real, V3, add, cross, dot, norm, norm2, scale, sub};
 use super::params::LawConsts;
 
 /// A cohesive bond between particles `i < j` (40 B; its stiffness kn follows from the radii,
@@ -312,10 +312,26 @@ pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, 
     (pair_force(&g, fn_n, s), brk)
 }
 
-/// The cohesive law over a run of bonds, two at a time in [`F2`] lanes (bit-identical to
-/// [`bond_force`] per bond, which takes over for a pair of bonds where one breaks and for an odd
-/// last bond). `out[m]` receives bond m's force; breaks are pushed as (`base` + m, break).
+/// Lanes of the bond law in [`bond_forces`].
+pub type BondLanes = F4;
+
+/// The cohesive law over a run of bonds, [`BondLanes`] at a time (bit-identical to
+/// [`bond_force`] per bond, which takes over for a group of bonds where one breaks and for the
+/// last bonds that do not fill a group). `out[m]` receives bond m's force; breaks are pushed as
+/// (`base` + m, break).
 pub fn bond_forces(
+    bonds: &mut [Bond],
+    out: &mut [PairForce],
+    k: &Kinematics,
+    law: &LawConsts,
+    base: u32,
+    broken: &mut Vec<(u32, Break)>,
+) {
+    bond_forces_in::<BondLanes>(bonds, out, k, law, base, broken)
+}
+
+#[inline(always)]
+fn bond_forces_in<L: Lanes>(
     bonds: &mut [Bond],
     out: &mut [PairForce],
     k: &Kinematics,
@@ -333,65 +349,69 @@ pub fn bond_forces(
             broken.push((base + m as u32, x));
         }
     };
-    let mut bs = bonds.chunks_exact_mut(2);
-    let mut os = out.chunks_exact_mut(2);
+    let mut bs = bonds.chunks_exact_mut(L::N);
+    let mut os = out.chunks_exact_mut(L::N);
     let mut m = 0;
-    for (b2, o2) in (&mut bs).zip(&mut os) {
-        let [b0, b1] = b2 else { unreachable!() };
-        let (i0, j0, i1, j1) = (b0.i as usize, b0.j as usize, b1.i as usize, b1.j as usize);
-        let (xi0, xj0, xi1, xj1) = (pos[i0], pos[j0], pos[i1], pos[j1]);
-        let l3 = |a: V3, b: V3| [F2::new(a[0], b[0]), F2::new(a[1], b[1]), F2::new(a[2], b[2])];
+    for (bg, og) in (&mut bs).zip(&mut os) {
+        let lane = |l: usize| &bg[if l < L::N { l } else { 0 }];
+        let (b0, b1, b2, b3) = (lane(0), lane(1), lane(2), lane(3));
+        let iv = [b0.i as usize, b1.i as usize, b2.i as usize, b3.i as usize];
+        let jv = [b0.j as usize, b1.j as usize, b2.j as usize, b3.j as usize];
         let t = trial(
-            [l3(xi0, xi1), l3(xj0, xj1)],
-            [F2::new(rad[i0], rad[i1]), F2::new(rad[j0], rad[j1])],
+            [load3(pos, &iv), load3(pos, &jv)],
+            [L::from_fn(|l| rad[iv[l]]), L::from_fn(|l| rad[jv[l]])],
             [
-                l3(vel[i0], vel[i1]),
-                l3(vel[j0], vel[j1]),
-                l3(w[i0], w[i1]),
-                l3(w[j0], w[j1]),
+                load3(vel, &iv),
+                load3(vel, &jv),
+                load3(w, &iv),
+                load3(w, &jv),
             ],
-            F2::new(b0.pen0, b1.pen0),
-            l3(b0.shear, b1.shear),
+            L::from_fn(|l| lane(l).pen0),
+            [
+                L::from_fn(|l| lane(l).shear[0]),
+                L::from_fn(|l| lane(l).shear[1]),
+                L::from_fn(|l| lane(l).shear[2]),
+            ],
             law,
             k.dt,
         );
         // any failure (tensile, or shear: Fs,max < 0 or |Fs|² > Fs,max²) → the scalar law
         let fails = t.fn_n.lt_mask(t.fn_min)
-            | t.fs_max.lt_mask(F2::splat(0.0))
+            | t.fs_max.lt_mask(L::splat(0.0))
             | (t.fs_max * t.fs_max).lt_mask(t.fs2);
         if fails != 0 {
-            let [o0, o1] = o2 else { unreachable!() };
-            scalar(m, b0, o0, broken);
-            scalar(m + 1, b1, o1, broken);
+            for (l, (b, o)) in bg.iter_mut().zip(og.iter_mut()).enumerate() {
+                scalar(m + l, b, o, broken);
+            }
         } else {
             let (f, nf) = force_and_moment(&t.g, t.fn_n, t.s);
-            let un = |v: [F2; 3]| {
-                let (x, y, z) = (v[0].lanes(), v[1].lanes(), v[2].lanes());
-                ([x[0], y[0], z[0]], [x[1], y[1], z[1]])
-            };
-            let (s0, s1) = un(t.s);
-            let (f0, f1) = un(f);
-            let (n0, n1) = un(nf);
-            let pen = t.g.pen.lanes();
-            b0.shear = s0;
-            b1.shear = s1;
-            o2[0] = PairForce {
-                f_i: f0,
-                n_x_f: n0,
-                pen: pen[0],
-            };
-            o2[1] = PairForce {
-                f_i: f1,
-                n_x_f: n1,
-                pen: pen[1],
-            };
+            let un = |v: [L; 3]| [v[0].to_array(), v[1].to_array(), v[2].to_array()];
+            let (s, f, nf, pen) = (un(t.s), un(f), un(nf), t.g.pen.to_array());
+            for l in 0..L::N {
+                bg[l].shear = [s[0][l], s[1][l], s[2][l]];
+                og[l] = PairForce {
+                    f_i: [f[0][l], f[1][l], f[2][l]],
+                    n_x_f: [nf[0][l], nf[1][l], nf[2][l]],
+                    pen: pen[l],
+                };
+            }
         }
-        m += 2;
+        m += L::N;
     }
     for (b, o) in bs.into_remainder().iter_mut().zip(os.into_remainder()) {
         scalar(m, b, o, broken);
         m += 1;
     }
+}
+
+/// Lanes l of `v[idx[l]]`.
+#[inline(always)]
+fn load3<L: Lanes>(v: &[V3], idx: &[usize; 4]) -> [L; 3] {
+    [
+        L::from_fn(|l| v[idx[l]][0]),
+        L::from_fn(|l| v[idx[l]][1]),
+        L::from_fn(|l| v[idx[l]][2]),
+    ]
 }
 
 /// Elastic energy stored in a bond ½·kn·ΔD² + ½·|Fs|²/ks [J].
@@ -549,14 +569,24 @@ mod tests {
         let law = m.law();
         let mut rng = crate::rng::stream(3, 0);
         let mut u = |lo: f64, hi: f64| rng.random_range(lo..hi);
-        let n = 61;
+        let n = 62;
         let pos: Vec<V3> = (0..n)
-            .map(|k| [k as f64 * 1.9 * R + u(-1e-5, 1e-5), u(-1e-5, 1e-5), u(-1e-5, 1e-5)])
+            .map(|k| {
+                [
+                    k as f64 * 1.9 * R + u(-1e-5, 1e-5),
+                    u(-1e-5, 1e-5),
+                    u(-1e-5, 1e-5),
+                ]
+            })
             .collect();
-        let vel: Vec<V3> = (0..n).map(|_| [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)]).collect();
-        let w: Vec<V3> = (0..n).map(|_| [u(-1e3, 1e3), u(-1e3, 1e3), u(-1e3, 1e3)]).collect();
+        let vel: Vec<V3> = (0..n)
+            .map(|_| [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)])
+            .collect();
+        let w: Vec<V3> = (0..n)
+            .map(|_| [u(-1e3, 1e3), u(-1e3, 1e3), u(-1e3, 1e3)])
+            .collect();
         let rad: Vec<f64> = (0..n).map(|_| u(0.9 * R, 1.1 * R)).collect();
-        let mut bonds: Vec<Bond> = (0..n - 1)
+        let bonds: Vec<Bond> = (0..n - 1)
             .map(|k| {
                 // spread pen₀ and Fs so that some bonds break in tension and some in shear
                 let d = norm(sub(pos[k + 1], pos[k]));
@@ -576,28 +606,45 @@ mod tests {
             .iter_mut()
             .map(|b| bond_force(b, &k, &law))
             .collect();
-        let mut out = vec![PairForce::default(); bonds.len()];
-        let mut broken = Vec::new();
-        bond_forces(&mut bonds, &mut out, &k, &law, 10, &mut broken);
         let kinds: Vec<_> = scalar.iter().filter_map(|x| x.1.map(|b| b.kind)).collect();
         assert!(kinds.contains(&CrackKind::Tensile) && kinds.contains(&CrackKind::Shear));
-        assert!(kinds.len() < bonds.len() / 2, "most bonds intact: {}", kinds.len());
+        assert!(
+            kinds.len() < bonds.len() / 2,
+            "most bonds intact: {}",
+            kinds.len()
+        );
         let bits = |f: &PairForce| {
             let mut v: Vec<u64> = f.f_i.iter().chain(&f.n_x_f).map(|x| x.to_bits()).collect();
             v.push(f.pen.to_bits());
             v
         };
-        for (m, ((sf, _), o)) in scalar.iter().zip(&out).enumerate() {
-            assert_eq!(bits(sf), bits(o), "bond {m}");
-        }
-        let sb: Vec<_> = scalar_bonds.iter().map(|b| b.shear.map(f64::to_bits)).collect();
-        let lb: Vec<_> = bonds.iter().map(|b| b.shear.map(f64::to_bits)).collect();
-        assert_eq!(sb, lb);
         let expect: Vec<_> = scalar
             .iter()
             .enumerate()
             .filter_map(|(m, x)| x.1.map(|b| (10 + m as u32, b)))
             .collect();
-        assert_eq!(broken, expect);
+        let sb: Vec<_> = scalar_bonds
+            .iter()
+            .map(|b| b.shear.map(f64::to_bits))
+            .collect();
+        type Law =
+            fn(&mut [Bond], &mut [PairForce], &Kinematics, &LawConsts, u32, &mut Vec<(u32, Break)>);
+        let laws: [(&str, Law); 3] = [
+            ("F2", bond_forces_in::<crate::dem::math::F2>),
+            ("F4", bond_forces_in::<F4>),
+            ("BondLanes", bond_forces),
+        ];
+        for (name, law_fn) in laws {
+            let mut lb = bonds.clone();
+            let mut out = vec![PairForce::default(); lb.len()];
+            let mut broken = Vec::new();
+            law_fn(&mut lb, &mut out, &k, &law, 10, &mut broken);
+            for (m, ((sf, _), o)) in scalar.iter().zip(&out).enumerate() {
+                assert_eq!(bits(sf), bits(o), "{name}: bond {m}");
+            }
+            let lbits: Vec<_> = lb.iter().map(|b| b.shear.map(f64::to_bits)).collect();
+            assert_eq!(sb, lbits, "{name}");
+            assert_eq!(broken, expect, "{name}");
+        }
     }
 }

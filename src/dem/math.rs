@@ -177,6 +177,98 @@ mod lanes {
 
 pub use lanes::F2;
 
+/// A lane type for the pair laws: [`F2`] or [`F4`].
+pub trait Lanes: Real {
+    /// Number of lanes.
+    const N: usize;
+    /// Lane m = `f(m)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// The lanes (the first [`Lanes::N`] are valid).
+    fn to_array(self) -> [f64; 4];
+    /// Bit mask of the lanes where `self < o` (bit m: lane m).
+    fn lt_mask(self, o: Self) -> u32;
+}
+
+impl Lanes for F2 {
+    const N: usize = 2;
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        F2::new(f(0), f(1))
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        let l = self.lanes();
+        [l[0], l[1], 0.0, 0.0]
+    }
+    #[inline(always)]
+    fn lt_mask(self, o: Self) -> u32 {
+        F2::lt_mask(self, o)
+    }
+}
+
+/// Four `f64` lanes as two [`F2`]: two independent dependency chains side by side.
+#[derive(Clone, Copy, Debug)]
+pub struct F4(pub F2, pub F2);
+
+macro_rules! op4 {
+    ($tr:ident, $f:ident) => {
+        impl std::ops::$tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                F4(
+                    std::ops::$tr::$f(self.0, o.0),
+                    std::ops::$tr::$f(self.1, o.1),
+                )
+            }
+        }
+    };
+}
+op4!(Add, add);
+op4!(Sub, sub);
+op4!(Mul, mul);
+op4!(Div, div);
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        F4(-self.0, -self.1)
+    }
+}
+
+impl Real for F4 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        F4(F2::splat(x), F2::splat(x))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F4(self.0.sqrt(), self.1.sqrt())
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        F4(self.0.min(o.0), self.1.min(o.1))
+    }
+}
+
+impl Lanes for F4 {
+    const N: usize = 4;
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        F4(F2::new(f(0), f(1)), F2::new(f(2), f(3)))
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        let (a, b) = (self.0.lanes(), self.1.lanes());
+        [a[0], a[1], b[0], b[1]]
+    }
+    #[inline(always)]
+    fn lt_mask(self, o: Self) -> u32 {
+        self.0.lt_mask(o.0) | self.1.lt_mask(o.1) << 2
+    }
+}
+
 /// a + b
 #[inline(always)]
 pub fn add<T: Real>(a: [T; 3], b: [T; 3]) -> [T; 3] {
