@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::bonds::PairForce;
-use super::math::{V3, add, norm2, sign0, sub};
+use super::math::{F2, Real, V3, add, norm2, sign0, sub};
 use super::params::SimParams;
 use super::particles::{GroupMotion, Particles};
 
@@ -97,6 +97,28 @@ fn gather(k: usize, r: f64, out: &[PairForce], adj: &Adjacency, f: &mut V3, t: &
     }
 }
 
+/// Cundall's factor 1 − λ·sign(x) in two lanes, as the three values it can take: 1 − λ·1,
+/// 1 − λ·(−1) and 1 − λ·0 are exactly 1 − λ, 1 + λ and 1, so the lanes give the bits of the
+/// scalar formula (a NaN x gives 1, as sign0).
+struct Damping {
+    pos: F2,
+    neg: F2,
+}
+
+impl Damping {
+    fn new(lambda: f64) -> Self {
+        Damping {
+            pos: F2::splat(1.0 - lambda * sign0(1.0)),
+            neg: F2::splat(1.0 - lambda * sign0(-1.0)),
+        }
+    }
+
+    #[inline(always)]
+    fn factor(&self, x: F2) -> F2 {
+        x.sign_select(self.pos, self.neg, F2::splat(1.0))
+    }
+}
+
 /// The scratch of one step, read by [`gather_and_integrate`].
 pub struct PairOutputs<'a> {
     /// Per-bond forces.
@@ -133,6 +155,9 @@ pub fn gather_and_integrate(
         radius,
     } = p;
     let (inv_mass, inv_inertia, group, radius) = (&*inv_mass, &*inv_inertia, &*group, &*radius);
+    let free_group: Vec<bool> = groups.iter().map(|g| *g == GroupMotion::FREE).collect();
+    let damp = Damping::new(lambda);
+    let (dt2, half_dt2) = (F2::splat(dt), F2::splat(0.5 * dt));
     (
         pos.par_chunks_mut(CHUNK),
         vel.par_chunks_mut(CHUNK),
@@ -144,13 +169,49 @@ pub fn gather_and_integrate(
         .enumerate()
         .map(|(c, (ps, vs, ws, fs, ts))| {
             let mut max_d2: f64 = 0.0;
-            for k in 0..ps.len() {
-                let idx = c * CHUNK + k;
+            let base = c * CHUNK;
+            let gather_k = |k: usize| {
+                let idx = base + k;
                 let mut f = [0.0; 3];
                 let mut t = [0.0; 3];
                 let r = radius[idx];
                 gather(idx, r, out.bond_out, out.bond_adj, &mut f, &mut t);
                 gather(idx, r, out.contact_out, out.contact_adj, &mut f, &mut t);
+                (f, t)
+            };
+            let free = |k: usize| free_group[group[base + k] as usize];
+            let mut k = 0;
+            while k < ps.len() {
+                if k + 1 < ps.len() && free(k) && free(k + 1) {
+                    // two free particles in two lanes, each component as the scalar path
+                    let ((f0, t0), (f1, t1)) = (gather_k(k), gather_k(k + 1));
+                    fs[k] = f0;
+                    ts[k] = t0;
+                    fs[k + 1] = f1;
+                    ts[k + 1] = t1;
+                    let (i0, i1) = (base + k, base + k + 1);
+                    let im = F2::new(inv_mass[i0], inv_mass[i1]);
+                    let ii = F2::new(inv_inertia[i0], inv_inertia[i1]);
+                    for a in 0..3 {
+                        let acc = F2::new(f0[a], f1[a]) * im + F2::splat(grav[a]);
+                        let v = F2::new(vs[k][a], vs[k + 1][a]);
+                        let v = v + dt2 * (acc * damp.factor(acc * (v + half_dt2 * acc)));
+                        let x = F2::new(ps[k][a], ps[k + 1][a]) + dt2 * v;
+                        [vs[k][a], vs[k + 1][a]] = v.lanes();
+                        [ps[k][a], ps[k + 1][a]] = x.lanes();
+                        let acc = F2::new(t0[a], t1[a]) * ii;
+                        let w = F2::new(ws[k][a], ws[k + 1][a]);
+                        let w = w + dt2 * (acc * damp.factor(acc * (w + half_dt2 * acc)));
+                        [ws[k][a], ws[k + 1][a]] = w.lanes();
+                    }
+                    for m in [k, k + 1] {
+                        max_d2 = max_d2.max(norm2(sub(ps[m], pos_ref[base + m])));
+                    }
+                    k += 2;
+                    continue;
+                }
+                let idx = base + k;
+                let (f, t) = gather_k(k);
                 fs[k] = f;
                 ts[k] = t;
                 let gm = &groups[group[idx] as usize];
@@ -175,6 +236,7 @@ pub fn gather_and_integrate(
                     }
                 }
                 max_d2 = max_d2.max(norm2(sub(ps[k], pos_ref[idx])));
+                k += 1;
             }
             max_d2
         })

@@ -69,6 +69,16 @@ mod lanes {
         pub fn lt_mask(self, o: Self) -> u32 {
             unsafe { _mm_movemask_pd(_mm_cmplt_pd(self.0, o.0)) as u32 }
         }
+        /// Per lane: `pos` where self > 0, `neg` where self < 0, `zero` otherwise (0 or NaN).
+        #[inline(always)]
+        pub fn sign_select(self, pos: Self, neg: Self, zero: Self) -> Self {
+            unsafe {
+                let z = _mm_setzero_pd();
+                let (p, n) = (_mm_cmpgt_pd(self.0, z), _mm_cmplt_pd(self.0, z));
+                let pn = _mm_or_pd(_mm_and_pd(p, pos.0), _mm_and_pd(n, neg.0));
+                F2(_mm_or_pd(pn, _mm_andnot_pd(_mm_or_pd(p, n), zero.0)))
+            }
+        }
     }
 
     macro_rules! op {
@@ -132,6 +142,21 @@ mod lanes {
         #[inline(always)]
         pub fn lt_mask(self, o: Self) -> u32 {
             (self.0[0] < o.0[0]) as u32 | ((self.0[1] < o.0[1]) as u32) << 1
+        }
+        /// Per lane: `pos` where self > 0, `neg` where self < 0, `zero` otherwise (0 or NaN).
+        #[inline(always)]
+        pub fn sign_select(self, pos: Self, neg: Self, zero: Self) -> Self {
+            let f = |l: usize| {
+                let x = self.0[l];
+                if x > 0.0 {
+                    pos.0[l]
+                } else if x < 0.0 {
+                    neg.0[l]
+                } else {
+                    zero.0[l]
+                }
+            };
+            F2([f(0), f(1)])
         }
     }
 
@@ -332,6 +357,10 @@ mod tests {
         assert_eq!(l(a.min(b)), [0.1, -2.25]);
         assert_eq!(l(F2::splat(7.0)), [7.0, 7.0]);
         assert_eq!(a.lt_mask(b), 0b10);
+        let (p, n, z) = (F2::splat(1.0), F2::splat(2.0), F2::splat(3.0));
+        assert_eq!(a.sign_select(p, n, z).lanes(), [1.0, 2.0]);
+        let odd = F2::new(-0.0, f64::NAN).sign_select(p, n, z).lanes();
+        assert_eq!(odd, [3.0, 3.0]);
         assert_eq!(b.lt_mask(a), 0b01);
     }
 
