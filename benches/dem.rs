@@ -131,7 +131,8 @@ fn cpu_s() -> f64 {
 }
 
 /// `DEM_CPU=1 cargo bench --bench dem`: wall and CPU time per bond-step of the prism over 4000
-/// steps at 1 and 2 threads (on a loaded machine the CPU figure is the honest one).
+/// steps at 1 and 2 threads (on a loaded machine the CPU figure is the honest one), then one
+/// thread on lattices of 10⁴ and 10⁵ particles (the cost per bond-step should not grow with n).
 fn cpu_report() {
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -148,6 +149,27 @@ fn cpu_report() {
             "prism, {threads} thread(s), 4000 steps: {:.1} ns per bond-step wall, {:.1} ns CPU (all threads)",
             wall * 1e9 / bs,
             cpu * 1e9 / bs
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (n, steps) in [(10_000usize, 300u64), (100_000, 30)] {
+        let mut sim = lattice(n, 1);
+        let mut cracks = Vec::new();
+        pool.install(|| sim.run(2, &mut cracks).unwrap()); // the first contact-list rebuild
+        let b0 = sim.bond_steps;
+        let (t0, c0) = (std::time::Instant::now(), cpu_s());
+        pool.install(|| sim.run(steps, &mut cracks).unwrap());
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+        let bs = (sim.bond_steps - b0) as f64;
+        println!(
+            "lattice {n} particles ({} bonds), 1 thread, {steps} steps: {:.3} ms CPU per step, {:.1} ns CPU ({:.1} wall) per bond-step",
+            sim.bonds.len(),
+            cpu * 1e3 / steps as f64,
+            cpu * 1e9 / bs,
+            wall * 1e9 / bs
         );
     }
 }
