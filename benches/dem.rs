@@ -131,7 +131,8 @@ fn cpu_s() -> f64 {
 }
 
 /// `DEM_CPU=1 cargo bench --bench dem`: wall and CPU time per bond-step of the prism over 4000
-/// steps at 1 and 2 threads (on a loaded machine the CPU figure is the honest one).
+/// steps at 1 and 2 threads (on a loaded machine the CPU figure is the honest one), then one
+/// thread on lattices of 10⁴ and 10⁵ particles (the cost per bond-step should not grow with n).
 fn cpu_report() {
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -150,9 +151,68 @@ fn cpu_report() {
             cpu * 1e9 / bs
         );
     }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (n, steps) in [(10_000usize, 300u64), (100_000, 30)] {
+        let mut sim = lattice(n, 1);
+        let mut cracks = Vec::new();
+        pool.install(|| sim.run(2, &mut cracks).unwrap()); // the first contact-list rebuild
+        let b0 = sim.bond_steps;
+        let (t0, c0) = (std::time::Instant::now(), cpu_s());
+        pool.install(|| sim.run(steps, &mut cracks).unwrap());
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+        let bs = (sim.bond_steps - b0) as f64;
+        println!(
+            "lattice {n} particles ({} bonds), 1 thread, {steps} steps: {:.3} ms CPU per step, {:.1} ns CPU ({:.1} wall) per bond-step",
+            sim.bonds.len(),
+            cpu * 1e3 / steps as f64,
+            cpu * 1e9 / bs,
+            wall * 1e9 / bs
+        );
+    }
+}
+
+/// `DEM_STEPS=N cargo bench --bench dem`: `N` steps of the prism (compression set-up; with
+/// `DEM_LATTICE=n`, of an n-particle lattice) at one thread (`DEM_THREADS`) inside one
+/// [`Sim::run`] call, printing the CPU time per bond-step; for instruction counts run the bench
+/// binary under `valgrind --tool=callgrind --toggle-collect='*Sim*run*'` and divide by the
+/// bond-steps printed.
+fn fixed_steps(n: u64) {
+    let var = |name: &str| {
+        std::env::var(name)
+            .ok()
+            .map(|v| v.parse::<usize>().unwrap())
+    };
+    let threads = var("DEM_THREADS").unwrap_or(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let (mut sim, what) = match var("DEM_LATTICE") {
+        Some(np) => (lattice(np, 1), format!("lattice {np}")),
+        None => (prism(), "prism".to_string()),
+    };
+    let mut cracks = Vec::new();
+    let (t0, c0) = (std::time::Instant::now(), cpu_s());
+    pool.install(|| sim.run(n, &mut cracks).unwrap());
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let bs = sim.bond_steps as f64;
+    println!(
+        "{what}, {threads} thread(s), {n} steps: {} bond-steps, {} cracks, {:.1} ns CPU, {:.1} ns wall per bond-step",
+        sim.bond_steps,
+        cracks.len(),
+        cpu * 1e9 / bs,
+        wall * 1e9 / bs
+    );
 }
 
 fn main() {
+    if let Some(n) = std::env::var_os("DEM_STEPS") {
+        fixed_steps(n.to_str().unwrap().parse().unwrap());
+        return;
+    }
     if std::env::var_os("DEM_CPU").is_some() {
         cpu_report();
         return;
