@@ -794,3 +794,41 @@ proptest::proptest! {
         proptest::prop_assert!(a[0] >= lo * (1.0 - 1e-12) && a[4] <= hi * (1.0 + 1e-12), "{:?} vs {} {}", a, lo, hi);
     }
 }
+
+/// A law that goes negative at small ω (as a refit to conflicting points can) fails exactly the
+/// systems whose angles reach below its zero, with the system named once in the message, and
+/// inverts the others.
+#[test]
+fn invert_each_keeps_the_systems_a_bad_law_can_invert() {
+    // S/T = atan((4ω − 1.2)π) + 0.5 is ≤ 0 below ω ≈ 14.7°
+    let bad = ArctanLaw {
+        a: 1.0,
+        b: 4.0,
+        c: 1.2,
+        d: 0.5,
+    };
+    let law = LawSource::Fit {
+        label: "bad".into(),
+        point: bad,
+        ensemble: vec![],
+    };
+    let cat = Catalogue::paper();
+    let opts = BandOptions::new(2000, 1).unwrap();
+    let each = riedel::inversion::invert_each(&cat, &law, &opts);
+    assert_eq!(each.len(), cat.systems.len());
+    let zero_deg = ((0.5f64 / -1.0).tan() / std::f64::consts::PI + 1.2) / 4.0;
+    let zero_deg = zero_deg.to_degrees();
+    for (s, r) in cat.systems.iter().zip(&each) {
+        let lo = s.omega.ends().0.to_degrees();
+        match r {
+            Ok(_) => {}
+            Err(e) => {
+                assert!(lo < zero_deg, "{} failed with ω ≥ {lo}°", s.id);
+                let m = e.to_string();
+                assert_eq!(m.matches(&format!("system `{}`", s.id)).count(), 1, "{m}");
+                assert_eq!(m.matches("no positive thickness").count(), 1, "{m}");
+            }
+        }
+    }
+    assert!(each.iter().any(|r| r.is_ok()) && each.iter().any(|r| r.is_err()));
+}

@@ -14,7 +14,7 @@ use super::invert::{load_catalogue, summary_table, write_invert_outputs};
 use super::sweep::{copy_topviews, sweep, write_tables};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
-use crate::inversion::{BandOptions, LawSource, invert_catalogue};
+use crate::inversion::{BandOptions, LawSource, invert_each};
 use crate::io::write_string_atomic;
 use crate::report::fig7::DEFAULT_POISSON;
 use crate::report::tables::{NamedFit, fit_summary_csv};
@@ -197,7 +197,26 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
             reports.join("refit"),
         ),
     ] {
-        let results = with_threads(a.threads, || invert_catalogue(&catalogue, &law, &band))??;
+        // The published law must invert every system; a refit may not (Equation 8 refitted to
+        // points it does not describe can go negative at small ω): those systems are listed in
+        // refit/not_inverted.csv and the others are inverted.
+        let each = with_threads(a.threads, || invert_each(&catalogue, &law, &band))?;
+        let mut results = Vec::new();
+        let mut failed = String::from("system_id,reason\n");
+        for (sys, r) in catalogue.systems.iter().zip(each) {
+            match r {
+                Ok(x) => results.push(x),
+                Err(e) if !matches!(law, LawSource::Published) => {
+                    g.info(format!("refit: {e}"));
+                    let reason = e.to_string().replace('"', "'");
+                    let _ = writeln!(failed, "{},\"{reason}\"", sys.id);
+                }
+                Err(e) => return Err(e.into()),
+            }
+        }
+        if !matches!(law, LawSource::Published) {
+            write_string_atomic(&dir.join("not_inverted.csv"), &failed)?;
+        }
         let paths = write_invert_outputs(&results, &dir)?;
         if !g.quiet {
             eprintln!(

@@ -67,9 +67,9 @@ pub fn interval(system: &System, law: &ArctanLaw) -> Result<Interval, InversionE
         IntervalRule::Box => system.omega.ends(),
         IntervalRule::MeanAngle => (system.omega.centre(), system.omega.centre()),
     };
-    let (lo_m, hi_m) = thickness_interval(law, s, w).map_err(|source| InversionError::Law {
+    let (lo_m, hi_m) = thickness_interval(law, s, w).map_err(|cause| InversionError::Law {
         system: system.id.clone(),
-        source,
+        cause,
     })?;
     Ok(Interval { lo_m, hi_m })
 }

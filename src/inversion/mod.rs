@@ -97,12 +97,12 @@ pub enum InversionError {
         origin: String,
     },
     /// The law cannot be inverted for this system (ω outside (0°, 90°) or f(ω) ≤ 0).
-    #[error("system `{system}`: {source}")]
+    #[error("system `{system}`: {cause}")]
     Law {
         /// System id.
         system: String,
-        /// The law's error.
-        source: LawError,
+        /// The law's error (in the message, so not also a `source`: printed once).
+        cause: LawError,
     },
     /// Band mode could not draw a physical sample.
     #[error(
@@ -247,6 +247,22 @@ pub fn invert_system(
     })
 }
 
+/// Interval and band mode on every system, in catalogue order, in parallel: one result per
+/// system, so that a law that cannot invert some systems (a refit that goes negative at small ω)
+/// still inverts the others.
+pub fn invert_each(
+    catalogue: &Catalogue,
+    law: &LawSource,
+    opts: &BandOptions,
+) -> Vec<Result<SystemResult, InversionError>> {
+    catalogue
+        .systems
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| invert_system(s, i as u32, law, opts))
+        .collect()
+}
+
 /// Interval and band mode on every system of the catalogue, in catalogue order, in parallel.
 /// Fails on the first system (in catalogue order) that cannot be inverted.
 pub fn invert_catalogue(
@@ -254,11 +270,5 @@ pub fn invert_catalogue(
     law: &LawSource,
     opts: &BandOptions,
 ) -> Result<Vec<SystemResult>, InversionError> {
-    let results: Vec<Result<SystemResult, InversionError>> = catalogue
-        .systems
-        .par_iter()
-        .enumerate()
-        .map(|(i, s)| invert_system(s, i as u32, law, opts))
-        .collect();
-    results.into_iter().collect()
+    invert_each(catalogue, law, opts).into_iter().collect()
 }

@@ -4,7 +4,7 @@
 use plotters::prelude::*;
 
 use super::PlotError;
-use crate::dataset::{EchelonSet, Material, Mode};
+use crate::dataset::{EchelonSet, Material, Method, Mode};
 use crate::fit::FitResult;
 use crate::law::ArctanLaw;
 
@@ -133,7 +133,35 @@ fn draw<'a>(
     }
     for m in materials {
         match m {
-            Material::Dem => points!(m, |c| Circle::new((0, 0), S, c.filled())),
+            Material::Dem => {
+                // the paper's DEM (Table 2) filled, ours (simulated) hollow
+                for (sim, label) in [(false, "dem, paper"), (true, "dem, riedel (simulated)")] {
+                    let pts: Vec<_> = set
+                        .records
+                        .iter()
+                        .filter(|r| r.material == m && (r.method == Method::Simulated) == sim)
+                        .collect();
+                    if pts.is_empty() {
+                        continue;
+                    }
+                    chart
+                        .draw_series(pts.iter().map(|r| {
+                            let c = mode_colour(r.mode);
+                            let style = if sim { c.stroke_width(2) } else { c.filled() };
+                            EmptyElement::at((r.omega.to_degrees(), r.s_over_t))
+                                + Circle::new((0, 0), S, style)
+                        }))?
+                        .label(format!("{label} ({} points)", pts.len()))
+                        .legend(move |(x, y)| {
+                            let style = if sim {
+                                BLACK.stroke_width(2)
+                            } else {
+                                BLACK.filled()
+                            };
+                            EmptyElement::at((x + 10, y)) + Circle::new((0, 0), S, style)
+                        });
+                }
+            }
             Material::Clay => points!(m, |c| TriangleMarker::new((0, 0), S + 1, c.filled())),
             Material::Sand => points!(m, |c| Cross::new((0, 0), S, c.stroke_width(2))),
             Material::Walnut => points!(m, |c| Circle::new((0, 0), S, c.stroke_width(2))),
