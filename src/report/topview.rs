@@ -356,8 +356,7 @@ fn draw<'a>(
                     opt_sig(m.link_m)
                 ),
                 Some(p) => format!(
-                    "{} cracks used; spectral peak ω = {:.1}°, S = {} m, p = {:.1e}{}",
-                    m.n_cracks_used,
+                    "peak ω = {:.1}°, S = {} m, p = {:.1e}{}",
                     p.omega_deg,
                     sig(p.spacing_m),
                     p.false_alarm,
@@ -371,6 +370,13 @@ fn draw<'a>(
                 ),
             },
         ];
+        let mut rows = rows.to_vec();
+        if m.spectral.is_some() {
+            rows.insert(
+                rows.len() - 1,
+                format!("{} cracks used (spectral method)", m.n_cracks_used),
+            );
+        }
         for r in rows {
             line(&mut y);
             panel.draw(&Text::new(r, (8, y - 7), font.clone()))?;
