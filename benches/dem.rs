@@ -1,7 +1,8 @@
 //! DEM benches: one step of the reference prism at 1 and 2 threads (throughput = bonds, so the
 //! figure is time per bond-step), one step at 10⁴ and 10⁵ particles (linear cost), grid build.
 //!
-//! Run: `cargo bench --bench dem`
+//! Run: `cargo bench --bench dem`; `DEM_SPEEDUP=1 cargo bench --bench dem` for the paired
+//! 2-thread speed-up; `DEM_CPU=1` for CPU time per bond-step.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -71,7 +72,7 @@ fn bench_prism(c: &mut Criterion) {
             .build()
             .unwrap();
         let mut sim = prism();
-        g.throughput(Throughput::Elements(sim.bonds.len() as u64));
+        g.throughput(Throughput::Elements(sim.n_bonds() as u64));
         let mut cracks = Vec::new();
         g.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, _| {
             pool.install(|| b.iter(|| sim.step(black_box(&mut cracks)).unwrap()))
@@ -85,7 +86,7 @@ fn bench_scaling(c: &mut Criterion) {
     g.sample_size(20);
     for n in [10_000usize, 100_000] {
         let mut sim = lattice(n, 1);
-        g.throughput(Throughput::Elements(sim.bonds.len() as u64));
+        g.throughput(Throughput::Elements(sim.n_bonds() as u64));
         let mut cracks = Vec::new();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
@@ -166,7 +167,7 @@ fn cpu_report() {
         let bs = (sim.bond_steps - b0) as f64;
         println!(
             "lattice {n} particles ({} bonds), 1 thread, {steps} steps: {:.3} ms CPU per step, {:.1} ns CPU ({:.1} wall) per bond-step",
-            sim.bonds.len(),
+            sim.n_bonds(),
             cpu * 1e3 / steps as f64,
             cpu * 1e9 / bs,
             wall * 1e9 / bs
@@ -208,7 +209,129 @@ fn fixed_steps(n: u64) {
     );
 }
 
+/// Paired timing of two identical simulations, one in a 1-thread pool and one in a 2-thread
+/// pool, advanced in alternating blocks of `block` steps (`on_block(step, sim)` runs on both
+/// before each block, e.g. to start a drive). The two stay bit-identical, so each pair of
+/// blocks does the same work; the host's speed drifts (±25 % between whole runs here) cancel
+/// in the per-pair ratio. Prints the median, quartiles and the ratio of the summed times.
+fn paired(
+    what: &str,
+    mut a: Sim,
+    mut b: Sim,
+    steps: u64,
+    block: u64,
+    mut on_block: impl FnMut(u64, &mut Sim),
+) {
+    let pools = [1usize, 2].map(|n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    });
+    let (mut ca, mut cb) = (Vec::new(), Vec::new());
+    let mut ratios = Vec::new();
+    let (mut t1, mut t2) = (0.0, 0.0);
+    while a.step < steps {
+        let n = block.min(steps - a.step);
+        on_block(a.step, &mut a);
+        on_block(b.step, &mut b);
+        let t = std::time::Instant::now();
+        pools[0].install(|| a.run(n, &mut ca).unwrap());
+        let d1 = t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        pools[1].install(|| b.run(n, &mut cb).unwrap());
+        let d2 = t.elapsed().as_secs_f64();
+        ratios.push(d1 / d2);
+        t1 += d1;
+        t2 += d2;
+    }
+    assert_eq!(ca, cb, "1 and 2 threads must break the same bonds");
+    assert_eq!(a.particles.pos, b.particles.pos);
+    ratios.sort_by(f64::total_cmp);
+    let q = |f: f64| ratios[((ratios.len() - 1) as f64 * f).round() as usize];
+    println!(
+        "{what}: {} particles, {} bonds at start, {steps} steps, {} cracks; 1 thread {:.1} ns per bond-step; \
+         2 threads faster by {:.2}x (median of {} paired blocks of {block} steps; quartiles {:.2}-{:.2}; summed times {:.2}x)",
+        a.particles.len(),
+        a.n_bonds_initial,
+        ca.len(),
+        t1 * 1e9 / a.bond_steps as f64,
+        q(0.5),
+        ratios.len(),
+        q(0.25),
+        q(0.75),
+        t1 / t2
+    );
+    let stages = |s: &Sim| {
+        let t = &s.timers;
+        [t.rebuild, t.laws, t.pending, t.integrate, t.breaks].map(|d| d.as_secs_f64())
+    };
+    let (sa, sb) = (stages(&a), stages(&b));
+    println!(
+        "  stages [s] rebuild, laws, pending, integrate, breaks: 1 thread {sa:.3?}, 2 threads {sb:.3?}"
+    );
+}
+
+/// `DEM_SPEEDUP=1 cargo bench --bench dem`: the 2-thread speed-up, paired ([`paired`]), on the
+/// reference prism's compression (past its peak), the quick shear box of `riedel report`
+/// (settling, then the drive) and a 10⁵-particle lattice. `DEM_SPEEDUP_BOX=CONFIG` with
+/// `DEM_SPEEDUP_STEPS=N` pairs the first N steps of another shear-box config instead.
+fn speedup_report() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if let Some(cfg) = std::env::var_os("DEM_SPEEDUP_BOX") {
+        let steps = std::env::var("DEM_SPEEDUP_STEPS").map_or(3000, |v| v.parse().unwrap());
+        return paired_box(&root.join(cfg), steps, 100);
+    }
+    paired(
+        "prism compression",
+        prism(),
+        prism(),
+        16_000,
+        400,
+        |_, _| {},
+    );
+    paired_box(&root.join("sims/quick/PSS_Tref.toml"), 5_700, 250);
+    paired(
+        "lattice 10^5",
+        lattice(100_000, 1),
+        lattice(100_000, 1),
+        200,
+        10,
+        |_, _| {},
+    );
+}
+
+/// [`paired`] on the shear box of `config`: settling, then the drive, for `steps` steps.
+fn paired_box(config: &Path, steps: u64, block: u64) {
+    let cfg = riedel::cli::sim::load_config(config).unwrap();
+    let riedel::cli::sim::ExperimentConfig::ShearBox(spec) = cfg.experiment else {
+        panic!("{} is not a shear box", config.display());
+    };
+    let cache = Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/cache");
+    let make = || {
+        let pk =
+            riedel::cli::sim::load_packing(&cfg, config.parent().unwrap(), Some(&cache)).unwrap();
+        let mut sim = riedel::cli::sim::build_sim(&cfg, pk.packing).unwrap();
+        let setup = riedel::dem::experiment::shear_box::prepare(&mut sim, &spec).unwrap();
+        (sim, setup.velocity_negative_m_s)
+    };
+    let ((a, v), (b, _)) = (make(), make());
+    let drive = |step: u64, sim: &mut Sim| {
+        if step == spec.settle_steps {
+            sim.groups[1] = riedel::dem::GroupMotion::driven(v);
+            sim.groups[2] = riedel::dem::GroupMotion::driven([-v[0], -v[1], -v[2]]);
+        }
+    };
+    assert_eq!(spec.settle_steps % block, 0, "blocks must start the drive");
+    let what = format!("shear box {}", config.display());
+    paired(&what, a, b, steps, block, drive);
+}
+
 fn main() {
+    if std::env::var_os("DEM_SPEEDUP").is_some() {
+        speedup_report();
+        return;
+    }
     if let Some(n) = std::env::var_os("DEM_STEPS") {
         fixed_steps(n.to_str().unwrap().parse().unwrap());
         return;

@@ -36,7 +36,7 @@ fn packing_sim(file: &str) -> Sim {
 fn reference_prism_gives_12881_bonds_and_the_yade_groups() {
     let mut sim = packing_sim("uniax_packing.csv");
     assert_eq!(sim.particles.len(), 2619);
-    assert_eq!(sim.bonds.len(), 12881);
+    assert_eq!(sim.n_bonds(), 12881);
     // the protocol's dt is below the critical step (Sim::new would refuse it otherwise)
     assert!(sim.params.dt_s < sim.dt_critical_s);
     let s = uniaxial::prepare(&mut sim, &UniaxialSpec::new(Loading::Compression)).unwrap();
@@ -45,7 +45,7 @@ fn reference_prism_gives_12881_bonds_and_the_yade_groups() {
 
 #[test]
 fn shear_box_packings_give_the_yade_bond_counts_and_notch() {
-    assert_eq!(packing_sim("shearbox_packing.csv").bonds.len(), 33996);
+    assert_eq!(packing_sim("shearbox_packing.csv").n_bonds(), 33996);
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sims/packings");
     let text = std::fs::read_to_string(dir.join("shearbox_groups.csv")).unwrap();
     let groups =
@@ -53,9 +53,9 @@ fn shear_box_packings_give_the_yade_bond_counts_and_notch() {
     assert!(groups.iter().all(|g| *g <= 2) && groups.contains(&1) && groups.contains(&2));
     let mut sim = packing_sim("paperbox_packing.csv");
     assert_eq!(sim.particles.len(), 13318);
-    assert_eq!(sim.bonds.len(), 60127);
+    assert_eq!(sim.n_bonds(), 60127);
     assert_eq!(sim.notch_plane_x(0.0, 25.0), 95);
-    assert_eq!(sim.bonds.len(), 60127 - 95);
+    assert_eq!(sim.n_bonds(), 60127 - 95);
 }
 
 const SMALL: &str = r#"
@@ -121,6 +121,14 @@ fn uniaxial_spec(cfg: &SimConfig) -> UniaxialSpec {
 }
 
 fn run_in_pool(threads: usize, steps: u64) -> (Sim, Vec<riedel::dem::CrackEvent>) {
+    run_with(threads, steps, None)
+}
+
+fn run_with(
+    threads: usize,
+    steps: u64,
+    flush_limit: Option<usize>,
+) -> (Sim, Vec<riedel::dem::CrackEvent>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -132,6 +140,7 @@ fn run_in_pool(threads: usize, steps: u64) -> (Sim, Vec<riedel::dem::CrackEvent>
         let pk = load_packing(&cfg, Path::new("."), None).unwrap();
         let mut sim = build_sim(&cfg, pk.packing).unwrap();
         uniaxial::prepare(&mut sim, &spec).unwrap();
+        sim.set_flush_limit(flush_limit);
         let mut cracks = Vec::new();
         sim.run(steps, &mut cracks).unwrap();
         (sim, cracks)
@@ -160,8 +169,48 @@ fn state_is_bit_identical_for_1_and_2_threads() {
     assert_eq!(bits(&pa.ang_vel), bits(&pb.ang_vel));
     assert_eq!(bits(&pa.force), bits(&pb.force));
     assert_eq!(bits(&pa.torque), bits(&pb.torque));
-    assert_eq!(a.bonds, b.bonds);
-    assert_eq!(a.contacts, b.contacts);
+    assert!(a.bonds().eq(b.bonds()));
+    assert!(a.contacts().eq(b.contacts()));
+}
+
+/// Broken bonds kept dead in place and their contacts pending until a flush give the physics
+/// of lists rebuilt after every break: the same cracks and the same positions up to round-off
+/// (the pending contacts' forces are summed in another order).
+#[test]
+fn deferred_break_bookkeeping_matches_immediate_rebuilds() {
+    // 1000 steps: ~700 cracks; later the post-peak chaos amplifies round-off tenfold every
+    // ~200 steps (1e-13 r at 600 steps, 1e-4 r at 2500)
+    let (a, ca) = run_with(1, 1000, Some(1));
+    let (b, cb) = run_with(1, 1000, None);
+    assert!(ca.len() > 300, "{} cracks", ca.len());
+    assert!(
+        b.n_flushes < a.n_flushes / 2,
+        "deferred: {} flushes, immediate: {}",
+        b.n_flushes,
+        a.n_flushes
+    );
+    assert!(
+        a.contacts().filter(|c| c.active).count() > 0,
+        "broken bonds must act as contacts"
+    );
+    let key =
+        |c: &riedel::dem::CrackEvent| (c.step, c.i, c.j, c.kind == riedel::dem::CrackKind::Shear);
+    let (ka, kb): (Vec<_>, Vec<_>) = (ca.iter().map(key).collect(), cb.iter().map(key).collect());
+    assert_eq!(ka, kb);
+    let r = a.particles.radius_stats().1;
+    let worst = a
+        .particles
+        .pos
+        .iter()
+        .zip(&b.particles.pos)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest position difference {worst:e} m = {:e} r",
+        worst / r
+    );
+    assert!(worst < 1e-8 * r, "{worst} m");
+    assert_eq!(a.n_bonds(), b.n_bonds());
 }
 
 fn err_of(text: &str) -> String {

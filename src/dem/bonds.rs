@@ -35,6 +35,21 @@ pub struct Bond {
     pub shear: V3,
 }
 
+impl Bond {
+    /// Whether the bond still holds (a broken one waits, dead, for the next flush of
+    /// [`crate::dem::Sim`]; it exerts no force).
+    #[inline(always)]
+    pub fn is_intact(&self) -> bool {
+        self.pen0 != f64::INFINITY
+    }
+
+    /// Mark the bond dead: pen₀ = +∞, so that its Fn is −∞ and the lane law hands it to
+    /// [`bond_force`], which returns no force.
+    pub fn kill(&mut self) {
+        self.pen0 = f64::INFINITY;
+    }
+}
+
 /// Normal stiffness of a pair kn = 2·E·Ri·Rj/(Ri + Rj) [N/m] (paper Eq. 2), computed as
 /// [`crate::dem::Material::kn`] does (bit-identical).
 #[inline(always)]
@@ -264,9 +279,12 @@ fn trial<T: Real>(
 /// The cohesive law for one bond: updates its shear force, returns the pair force and, when the
 /// bond breaks this step, the break. A tensile break exerts no force this step (Yade erases the
 /// interaction); a shear break exerts the capped force and the caller turns the bond into a
-/// frictional contact.
+/// frictional contact. A dead bond ([`Bond::kill`]) exerts nothing and does not break again.
 #[inline(always)]
 pub fn bond_force(b: &mut Bond, k: &Kinematics, law: &LawConsts) -> (PairForce, Option<Break>) {
+    if !b.is_intact() {
+        return (PairForce::default(), None);
+    }
     let (i, j) = (b.i as usize, b.j as usize);
     let v = [k.vel[i], k.vel[j], k.ang_vel[i], k.ang_vel[j]];
     let t = trial(

@@ -9,8 +9,11 @@
 //! interaction, no longer cohesive), so in tension it separates at the next step.
 
 use super::bonds::{Kinematics, PairForce, pair_force, pair_geom, stiffness, update_shear};
-use super::math::{norm2, scale};
+use super::math::{V3, add, norm2, scale, sub};
 use super::params::LawConsts;
+
+/// "No slot" in [`Pending`]'s per-particle table.
+const NO_SLOT: u32 = u32::MAX;
 
 /// A candidate pair of the contact list, frictional when active.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,6 +76,79 @@ pub fn contact_force(c: &mut Contact, k: &Kinematics, law: &LawConsts) -> PairFo
     }
     c.shear = s;
     pair_force(&g, fn_n, s)
+}
+
+/// Contacts made by breaks since the last flush ([`crate::dem::Sim`], "Broken bonds"), with
+/// the force and torque they exert on each particle they touch. They are evaluated serially in
+/// list order, and each particle's share is added after its bonds and sorted contacts.
+#[derive(Debug, Clone, Default)]
+pub struct Pending {
+    /// The contacts, in break order.
+    pub contacts: Vec<Contact>,
+    /// Per particle: its slot in `sums`, or `NO_SLOT` (4 B per particle).
+    slot: Vec<u32>,
+    /// The particles with a slot, in slot order.
+    touched: Vec<u32>,
+    /// Per slot: (force, torque) of the pending contacts on that particle [N, N·m].
+    sums: Vec<[V3; 2]>,
+}
+
+impl Pending {
+    /// No pending contact, for `n` particles.
+    pub fn new(n: usize) -> Self {
+        Pending {
+            slot: vec![NO_SLOT; n],
+            ..Pending::default()
+        }
+    }
+
+    /// Add a contact (its pair must not be listed yet).
+    pub fn push(&mut self, c: Contact) {
+        for p in [c.i, c.j] {
+            let s = &mut self.slot[p as usize];
+            if *s == NO_SLOT {
+                *s = self.touched.len() as u32;
+                self.touched.push(p);
+                self.sums.push([[0.0; 3]; 2]);
+            }
+        }
+        self.contacts.push(c);
+    }
+
+    /// Run the contact law on every pending contact and sum its force and torque per particle.
+    pub fn forces(&mut self, k: &Kinematics, law: &LawConsts) {
+        for s in &mut self.sums {
+            *s = [[0.0; 3]; 2];
+        }
+        for c in &mut self.contacts {
+            let f = contact_force(c, k, law);
+            let (i, j) = (c.i as usize, c.j as usize);
+            let si = &mut self.sums[self.slot[i] as usize];
+            *si = [add(si[0], f.f_i), add(si[1], f.torque(k.radius[i]))];
+            let sj = &mut self.sums[self.slot[j] as usize];
+            *sj = [sub(sj[0], f.f_i), add(sj[1], f.torque(k.radius[j]))];
+        }
+    }
+
+    /// The pending contacts' (force, torque) on particle `k` of the last [`Pending::forces`],
+    /// if any touches it.
+    #[inline(always)]
+    pub fn sum_of(&self, k: usize) -> Option<&[V3; 2]> {
+        match self.slot[k] {
+            NO_SLOT => None,
+            s => Some(&self.sums[s as usize]),
+        }
+    }
+
+    /// Empty the list, returning its contacts.
+    pub fn take(&mut self) -> Vec<Contact> {
+        for &p in &self.touched {
+            self.slot[p as usize] = NO_SLOT;
+        }
+        self.touched.clear();
+        self.sums.clear();
+        std::mem::take(&mut self.contacts)
+    }
 }
 
 /// Elastic energy of an active contact ½·kn·ΔD² + ½·|Fs|²/ks [J] (0 when inactive).

@@ -50,9 +50,10 @@ pub struct CrackEvent {
     pub nz: f64,
     /// Elastic energy stored in the bond at break ½(Fn²/kn + Fs²/ks) [J].
     pub energy_j: f64,
-    /// First particle of the bond.
+    /// First particle of the bond, as its index in the input packing (the row of the packing
+    /// file); the bond axis points from i to j.
     pub i: u32,
-    /// Second particle of the bond.
+    /// Second particle of the bond (input index).
     pub j: u32,
 }
 

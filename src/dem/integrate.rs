@@ -11,12 +11,24 @@
 use rayon::prelude::*;
 
 use super::bonds::PairForce;
+use super::contacts::Pending;
 use super::math::{F2, Real, V3, add, norm2, sign0, sub};
 use super::params::SimParams;
 use super::particles::{GroupMotion, Particles};
 
-/// Particles per parallel task.
+/// Most particles per parallel task.
 pub const CHUNK: usize = 512;
+
+/// Items per parallel task for `n` items: about 16 tasks per rayon thread, so that two threads
+/// share a small run evenly (6 tasks of 512 particles split 3 : 2.1 on the reference prism),
+/// in multiples of 8 (whole lane groups) between 64 and `max`. The split changes no result:
+/// every item is computed alone and the outputs are read in item order.
+pub fn chunk_len(n: usize, max: usize) -> usize {
+    let per = n
+        .div_ceil(16 * rayon::current_num_threads())
+        .next_multiple_of(8);
+    per.clamp(64, max)
+}
 
 /// The pairs touching each particle, for a pair list sorted by (i, j).
 ///
@@ -129,6 +141,8 @@ pub struct PairOutputs<'a> {
     pub contact_out: &'a [PairForce],
     /// Contact adjacency.
     pub contact_adj: &'a Adjacency,
+    /// Contacts made by breaks since the last flush, added last.
+    pub pending: &'a Pending,
 }
 
 /// Gather each particle's force and torque (stored in `p.force`, `p.torque`), then advance it
@@ -158,18 +172,19 @@ pub fn gather_and_integrate(
     let free_group: Vec<bool> = groups.iter().map(|g| *g == GroupMotion::FREE).collect();
     let damp = Damping::new(lambda);
     let (dt2, half_dt2) = (F2::splat(dt), F2::splat(0.5 * dt));
+    let chunk = chunk_len(pos.len(), CHUNK);
     (
-        pos.par_chunks_mut(CHUNK),
-        vel.par_chunks_mut(CHUNK),
-        ang_vel.par_chunks_mut(CHUNK),
-        force.par_chunks_mut(CHUNK),
-        torque.par_chunks_mut(CHUNK),
+        pos.par_chunks_mut(chunk),
+        vel.par_chunks_mut(chunk),
+        ang_vel.par_chunks_mut(chunk),
+        force.par_chunks_mut(chunk),
+        torque.par_chunks_mut(chunk),
     )
         .into_par_iter()
         .enumerate()
         .map(|(c, (ps, vs, ws, fs, ts))| {
             let mut max_d2: f64 = 0.0;
-            let base = c * CHUNK;
+            let base = c * chunk;
             let gather_k = |k: usize| {
                 let idx = base + k;
                 let mut f = [0.0; 3];
@@ -177,6 +192,10 @@ pub fn gather_and_integrate(
                 let r = radius[idx];
                 gather(idx, r, out.bond_out, out.bond_adj, &mut f, &mut t);
                 gather(idx, r, out.contact_out, out.contact_adj, &mut f, &mut t);
+                if let Some([pf, pt]) = out.pending.sum_of(idx) {
+                    f = add(f, *pf);
+                    t = add(t, *pt);
+                }
                 (f, t)
             };
             let free = |k: usize| free_group[group[base + k] as usize];

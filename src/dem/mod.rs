@@ -34,6 +34,7 @@ pub mod grid;
 pub mod integrate;
 pub mod math;
 pub mod measure;
+pub mod order;
 pub mod packing;
 pub mod params;
 pub mod particles;

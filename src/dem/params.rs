@@ -145,6 +145,9 @@ pub struct SimParams {
     pub finite_check_every: u64,
     /// Largest admissible dt as a fraction of the critical step √(m/k) [-]. Default 1.
     pub max_dt_fraction: f64,
+    /// Store the particles along a Morton curve ([`crate::dem::order`]) for cache locality and
+    /// two-thread scaling; crack events still name the input indices. Default true.
+    pub spatial_order: bool,
 }
 
 impl Default for SimParams {
@@ -156,6 +159,7 @@ impl Default for SimParams {
             skin_m: 0.0,
             finite_check_every: 100,
             max_dt_fraction: 1.0,
+            spatial_order: true,
         }
     }
 }

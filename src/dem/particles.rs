@@ -126,6 +126,30 @@ impl Particles {
         (min, mean, max)
     }
 
+    /// The same particles reordered: particle k of the result is particle `order[k]` of `self`
+    /// (every field moves with it). Panics unless `order` is a permutation of 0..len.
+    pub fn permuted(&self, order: &[u32]) -> Particles {
+        assert_eq!(order.len(), self.len(), "a permutation of every particle");
+        fn take<T: Copy>(v: &[T], order: &[u32]) -> Vec<T> {
+            order.iter().map(|&k| v[k as usize]).collect()
+        }
+        let mut seen = vec![false; self.len()];
+        for &k in order {
+            assert!(!std::mem::replace(&mut seen[k as usize], true), "{k} twice");
+        }
+        Particles {
+            pos: take(&self.pos, order),
+            vel: take(&self.vel, order),
+            ang_vel: take(&self.ang_vel, order),
+            force: take(&self.force, order),
+            torque: take(&self.torque, order),
+            radius: take(&self.radius, order),
+            inv_mass: take(&self.inv_mass, order),
+            inv_inertia: take(&self.inv_inertia, order),
+            group: take(&self.group, order),
+        }
+    }
+
     /// Bounding box of the sphere surfaces: (min corner, max corner) [m].
     pub fn surface_bounds(&self) -> (V3, V3) {
         surface_bounds(&self.pos, &self.radius)

@@ -5,28 +5,49 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 use super::bonds::{Bond, Break, Kinematics, PairForce, bond_energy, bond_forces};
-use super::contacts::{Contact, contact_energy, contact_force};
+use super::contacts::{Contact, Pending, contact_energy, contact_force};
 use super::cracks::{CrackEvent, CrackKind};
 use super::error::DemError;
 use super::grid;
-use super::integrate::{Adjacency, PairOutputs, gather_and_integrate};
+use super::integrate::{Adjacency, PairOutputs, chunk_len, gather_and_integrate};
 use super::math::V3;
+use super::order;
 use super::params::{LawConsts, Material, SimParams};
 use super::particles::{GroupMotion, Particles};
 use super::setup;
 
-/// Pairs per parallel task.
+/// Most pairs per parallel task.
 const PAIR_CHUNK: usize = 1024;
+
+/// Fewest pending contacts that trigger a flush ([`Sim`], "Broken bonds").
+const PENDING_MIN: usize = 256;
+
+/// One parallel task of the law pass: a run of bonds (with the index of its first) or of
+/// contacts, and their scratch.
+enum LawTask<'a> {
+    Bonds(u32, &'a mut [Bond], &'a mut [PairForce]),
+    Contacts(&'a mut [Contact], &'a mut [PairForce]),
+}
+
+impl LawTask<'_> {
+    /// The first particle of the task's first pair.
+    fn first_i(&self) -> u32 {
+        match self {
+            LawTask::Bonds(_, b, _) => b[0].i,
+            LawTask::Contacts(c, _) => c[0].i,
+        }
+    }
+}
 
 /// Wall time spent in each stage, summed over the steps.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimers {
     /// Contact list rebuilds.
     pub rebuild: Duration,
-    /// Bond law.
-    pub bonds: Duration,
-    /// Contact law.
-    pub contacts: Duration,
+    /// Bond and contact laws (one parallel pass).
+    pub laws: Duration,
+    /// Law of the contacts made by breaks since the last flush (serial).
+    pub pending: Duration,
     /// Gather and integration.
     pub integrate: Duration,
     /// Removing broken bonds, making contacts.
@@ -35,10 +56,22 @@ pub struct StageTimers {
 
 /// A bonded-particle simulation.
 ///
-/// Built by [`Sim::new`], which bonds every pair within γ_int·(Ri + Rj) and refuses an unsafe
-/// time step; advanced by [`Sim::step`]. Fields are public so that experiment drivers can read
-/// the state and change group motions between steps; bonds and contacts must stay sorted by
-/// (i, j) (use [`Sim::cut_bonds`] to remove bonds).
+/// Built by [`Sim::new`], which stores the particles along a Morton curve (unless
+/// `params.spatial_order` is false; [`Sim::input_index`] maps back), bonds every pair within
+/// γ_int·(Ri + Rj) and refuses an unsafe time step; advanced by [`Sim::step`]. The particle
+/// state and the group motions are public so that experiment drivers can read them and change
+/// the motions between steps; bonds and contacts are read through [`Sim::bonds`] and
+/// [`Sim::contacts`] and cut with [`Sim::cut_bonds`].
+///
+/// # Broken bonds
+/// A bond that breaks is marked dead in place (it exerts no force from the next step on) and
+/// its pair joins a short list of *pending* contacts, evaluated serially after the parallel
+/// laws and added last to each particle's sum. Both are folded into the sorted bond and contact
+/// lists together (a *flush*: O(bonds + contacts)) when the pending list reaches
+/// max(256, (bonds + contacts)/512) or before a contact-list rebuild. Rebuilding the lists on
+/// every step with a break cost 16 % of a one-thread shear-box run and capped two threads at
+/// 1.7×; the flush policy depends on counts only, so the state stays bit-identical for any
+/// number of threads.
 pub struct Sim {
     /// Material (Table 1).
     pub material: Material,
@@ -48,10 +81,14 @@ pub struct Sim {
     pub particles: Particles,
     /// Motion of each group; `particles.group` indexes it. Group 0 is free by convention.
     pub groups: Vec<GroupMotion>,
-    /// Intact bonds, sorted by (i, j).
-    pub bonds: Vec<Bond>,
+    /// Bonds sorted by (i, j), some of them dead (broken) until the next flush.
+    bonds: Vec<Bond>,
+    /// Dead bonds in `bonds` [-].
+    n_dead: usize,
     /// Contact candidates (active or not), sorted by (i, j).
-    pub contacts: Vec<Contact>,
+    contacts: Vec<Contact>,
+    /// Contacts made by breaks since the last flush, in break order, and their force sums.
+    pending: Pending,
     /// Steps done [-].
     pub step: u64,
     /// Simulated time [s].
@@ -68,6 +105,8 @@ pub struct Sim {
     pub dt_critical_s: f64,
     /// Contact-list rebuilds done [-].
     pub n_rebuilds: u64,
+    /// Flushes of the broken bonds into the sorted lists ([`Sim`], "Broken bonds") [-].
+    pub n_flushes: u64,
     /// Per-stage wall times.
     pub timers: StageTimers,
     law: LawConsts,
@@ -78,6 +117,10 @@ pub struct Sim {
     bond_adj: Adjacency,
     contact_adj: Adjacency,
     rebuild: bool,
+    /// Index in the input packing of each stored particle.
+    input_index: Vec<u32>,
+    /// Flush threshold set by [`Sim::set_flush_limit`].
+    flush_limit: Option<usize>,
 }
 
 impl Sim {
@@ -106,13 +149,21 @@ impl Sim {
                 format!("must be < {} (the number of groups)", groups.len()),
             ));
         }
+        let (particles, input_index) = if params.spatial_order {
+            let (_, r_mean, _) = particles.radius_stats();
+            let order = order::morton_order(&particles.pos, 2.0 * r_mean);
+            (particles.permuted(&order), order)
+        } else {
+            let n = particles.len() as u32;
+            (particles, (0..n).collect())
+        };
         let bonds = setup::create_bonds(&particles, &material);
         let (dt_crit, particle) = setup::critical_time_step(&particles, &bonds, &material);
         if params.dt_s > params.max_dt_fraction * dt_crit {
             return Err(DemError::UnsafeTimeStep {
                 dt_s: params.dt_s,
                 critical_s: dt_crit,
-                particle,
+                particle: input_index[particle as usize],
             });
         }
         let (_, r_mean, _) = particles.radius_stats();
@@ -131,7 +182,9 @@ impl Sim {
             bond_adj: Adjacency::build(n, bonds.iter().map(|b| (b.i, b.j))),
             bond_out: vec![PairForce::default(); bonds.len()],
             bonds,
+            n_dead: 0,
             contacts: Vec::new(),
+            pending: Pending::new(n),
             step: 0,
             time_s: 0.0,
             cracks_tensile: 0,
@@ -146,6 +199,9 @@ impl Sim {
             contact_adj: Adjacency::default(),
             particles,
             rebuild: true,
+            input_index,
+            flush_limit: None,
+            n_flushes: 0,
         };
         sim.rebuild_contacts();
         Ok(sim)
@@ -156,9 +212,32 @@ impl Sim {
         self.skin_m
     }
 
+    /// Index in the input packing of stored particle `k` (the identity without
+    /// `params.spatial_order`).
+    pub fn input_index(&self, k: usize) -> u32 {
+        self.input_index[k]
+    }
+
+    /// The intact bonds, sorted by (i, j) (stored indices).
+    pub fn bonds(&self) -> impl Iterator<Item = &Bond> {
+        self.bonds.iter().filter(|b| b.is_intact())
+    }
+
+    /// Number of intact bonds [-].
+    pub fn n_bonds(&self) -> usize {
+        self.bonds.len() - self.n_dead
+    }
+
+    /// The contact candidates (active or not): the sorted list, then those made by breaks
+    /// since the last flush.
+    pub fn contacts(&self) -> impl Iterator<Item = &Contact> {
+        self.contacts.iter().chain(&self.pending.contacts)
+    }
+
     /// Remove the bonds for which `cut(bond, contact_point)` is true (e.g. a notch); returns how
     /// many. The contact point is Yade's x_i + (Ri − ½·pen)·n at the current positions [m].
     pub fn cut_bonds(&mut self, mut cut: impl FnMut(&Bond, V3) -> bool) -> usize {
+        self.flush_breaks();
         let before = self.bonds.len();
         let k = self.kinematics();
         let keep: Vec<bool> = self
@@ -177,6 +256,55 @@ impl Sim {
             self.rebuild = true;
         }
         removed
+    }
+
+    /// Fold the dead bonds and the pending contacts into the sorted lists (bit-neutral for the
+    /// bonds: a dead bond only ever added +0 to its particles' sums).
+    fn flush_breaks(&mut self) {
+        if self.n_dead > 0 || !self.pending.contacts.is_empty() {
+            self.n_flushes += 1;
+        }
+        if self.n_dead > 0 {
+            self.bonds.retain(|b| b.is_intact());
+            self.n_dead = 0;
+            self.after_bond_removal();
+        }
+        if self.pending.contacts.is_empty() {
+            return;
+        }
+        let mut new = self.pending.take();
+        new.sort_unstable_by_key(|c| (c.i, c.j));
+        let old = std::mem::take(&mut self.contacts);
+        let mut merged = Vec::with_capacity(old.len() + new.len());
+        let (mut a, mut b) = (old.into_iter().peekable(), new.into_iter().peekable());
+        loop {
+            let take_a = match (a.peek(), b.peek()) {
+                (Some(x), Some(y)) => (x.i, x.j) < (y.i, y.j),
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            merged.push(if take_a {
+                a.next().unwrap()
+            } else {
+                b.next().unwrap()
+            });
+        }
+        self.contacts = merged;
+        self.after_contact_change();
+    }
+
+    /// Pending contacts that trigger a flush [-].
+    fn pending_limit(&self) -> usize {
+        self.flush_limit
+            .unwrap_or_else(|| PENDING_MIN.max((self.bonds.len() + self.contacts.len()) / 512))
+    }
+
+    /// Flush the broken bonds once this many pending contacts are listed (`None`: the default
+    /// policy; `Some(1)`: after every step with a break, as a list rebuilt at once would be).
+    /// For tests and benchmarks of the bookkeeping.
+    pub fn set_flush_limit(&mut self, pending: Option<usize>) {
+        self.flush_limit = pending;
     }
 
     /// Cut every bond joining a particle with x < `x0_m` to one with x > `x0_m` whose contact
@@ -267,6 +395,7 @@ impl Sim {
     pub fn step(&mut self, cracks: &mut Vec<CrackEvent>) -> Result<(), DemError> {
         let t0 = Instant::now();
         if self.rebuild {
+            self.flush_breaks();
             self.rebuild_contacts();
         }
         let t1 = Instant::now();
@@ -279,28 +408,56 @@ impl Sim {
                 radius: &self.particles.radius,
                 dt: self.params.dt_s,
             };
-            let broken = self
-                .bonds
-                .par_chunks_mut(PAIR_CHUNK)
-                .zip(self.bond_out.par_chunks_mut(PAIR_CHUNK))
+            // one parallel pass over the bonds' and the contacts' chunks (one fork-join a step
+            // instead of two), in the order of their first particle: both lists are sorted by
+            // i, so each thread's share of the tasks is one region of the Morton-ordered
+            // particles, the one it will also gather and integrate
+            let bc = chunk_len(self.bonds.len(), PAIR_CHUNK);
+            let cc = chunk_len(self.contacts.len(), PAIR_CHUNK);
+            let n_tasks = self.bonds.len().div_ceil(bc) + self.contacts.len().div_ceil(cc);
+            let mut bond_tasks = (self.bonds.chunks_mut(bc))
+                .zip(self.bond_out.chunks_mut(bc))
                 .enumerate()
-                .flat_map_iter(|(c, (bs, outs))| {
+                .map(|(c, (b, o))| LawTask::Bonds((c * bc) as u32, b, o))
+                .peekable();
+            let mut contact_tasks = (self.contacts.chunks_mut(cc))
+                .zip(self.contact_out.chunks_mut(cc))
+                .map(|(c, o)| LawTask::Contacts(c, o))
+                .peekable();
+            let mut tasks: Vec<LawTask> = Vec::with_capacity(n_tasks);
+            loop {
+                let next = match (bond_tasks.peek(), contact_tasks.peek()) {
+                    (Some(b), Some(c)) if b.first_i() <= c.first_i() => bond_tasks.next(),
+                    (Some(_), Some(_)) => contact_tasks.next(),
+                    (Some(_), None) => bond_tasks.next(),
+                    (None, _) => contact_tasks.next(),
+                };
+                match next {
+                    Some(t) => tasks.push(t),
+                    None => break,
+                }
+            }
+            let broken = tasks
+                .into_par_iter()
+                .flat_map_iter(|task| {
                     let mut v = Vec::new();
-                    bond_forces(bs, outs, &k, &law, (c * PAIR_CHUNK) as u32, &mut v);
+                    match task {
+                        LawTask::Bonds(base, bs, outs) => {
+                            bond_forces(bs, outs, &k, &law, base, &mut v)
+                        }
+                        LawTask::Contacts(cs, outs) => {
+                            for (c, o) in cs.iter_mut().zip(outs.iter_mut()) {
+                                *o = contact_force(c, &k, &law);
+                            }
+                        }
+                    }
                     v
                 })
                 .collect();
-            self.timers.bonds += t1.elapsed();
+            self.timers.laws += t1.elapsed();
             let t2 = Instant::now();
-            self.contacts
-                .par_chunks_mut(PAIR_CHUNK)
-                .zip(self.contact_out.par_chunks_mut(PAIR_CHUNK))
-                .for_each(|(cs, outs)| {
-                    for (c, o) in cs.iter_mut().zip(outs.iter_mut()) {
-                        *o = contact_force(c, &k, &law);
-                    }
-                });
-            self.timers.contacts += t2.elapsed();
+            self.pending.forces(&k, &law);
+            self.timers.pending += t2.elapsed();
             broken
         };
         let t3 = Instant::now();
@@ -309,6 +466,7 @@ impl Sim {
             bond_adj: &self.bond_adj,
             contact_out: &self.contact_out,
             contact_adj: &self.contact_adj,
+            pending: &self.pending,
         };
         let max_d2 = gather_and_integrate(
             &mut self.particles,
@@ -323,7 +481,7 @@ impl Sim {
         }
         let t4 = Instant::now();
         self.timers.integrate += t4 - t3;
-        self.bond_steps += self.bonds.len() as u64;
+        self.bond_steps += self.n_bonds() as u64;
         if !broken.is_empty() {
             self.apply_breaks(&broken, cracks);
         }
@@ -345,12 +503,12 @@ impl Sim {
         Ok(())
     }
 
+    /// Record the breaks of this step, mark their bonds dead and make their pairs pending
+    /// contacts (a frictional contact after a shear break, a candidate after a tensile one);
+    /// flush when the pending list is full.
     fn apply_breaks(&mut self, broken: &[(u32, Break)], cracks: &mut Vec<CrackEvent>) {
-        let mut new_contacts = Vec::with_capacity(broken.len());
-        let mut remove = vec![false; self.bonds.len()];
         for (idx, brk) in broken {
-            let b = self.bonds[*idx as usize];
-            remove[*idx as usize] = true;
+            let b = &mut self.bonds[*idx as usize];
             let (ri, rj) = (
                 self.particles.radius[b.i as usize],
                 self.particles.radius[b.j as usize],
@@ -367,52 +525,33 @@ impl Sim {
                 ny: brk.normal[1],
                 nz: brk.normal[2],
                 energy_j: brk.energy_j,
-                i: b.i,
-                j: b.j,
+                i: self.input_index[b.i as usize],
+                j: self.input_index[b.j as usize],
             });
-            match brk.kind {
+            let contact = match brk.kind {
                 CrackKind::Tensile => {
                     self.cracks_tensile += 1;
-                    new_contacts.push(Contact::candidate(b.i, b.j));
+                    Contact::candidate(b.i, b.j)
                 }
                 CrackKind::Shear => {
                     self.cracks_shear += 1;
-                    new_contacts.push(Contact {
+                    Contact {
                         i: b.i,
                         j: b.j,
                         pen0: b.pen0,
                         kn: self.material.kn(ri, rj),
                         shear: b.shear,
                         active: true,
-                    });
+                    }
                 }
-            }
-        }
-        let mut it = remove.iter();
-        self.bonds.retain(|_| !*it.next().unwrap());
-        self.after_bond_removal();
-        // merge the new contacts (sorted, since the bonds are) into the sorted list
-        let old = std::mem::take(&mut self.contacts);
-        let mut merged = Vec::with_capacity(old.len() + new_contacts.len());
-        let (mut a, mut b) = (
-            old.into_iter().peekable(),
-            new_contacts.into_iter().peekable(),
-        );
-        loop {
-            let take_a = match (a.peek(), b.peek()) {
-                (Some(x), Some(y)) => (x.i, x.j) < (y.i, y.j),
-                (Some(_), None) => true,
-                (None, Some(_)) => false,
-                (None, None) => break,
             };
-            merged.push(if take_a {
-                a.next().unwrap()
-            } else {
-                b.next().unwrap()
-            });
+            b.kill();
+            self.n_dead += 1;
+            self.pending.push(contact);
         }
-        self.contacts = merged;
-        self.after_contact_change();
+        if self.pending.contacts.len() >= self.pending_limit() {
+            self.flush_breaks();
+        }
     }
 
     /// Return the first non-finite particle as an error.
@@ -431,7 +570,7 @@ impl Sim {
             };
             return Err(DemError::NonFinite {
                 step: self.step,
-                particle: k as u32,
+                particle: self.input_index[k],
                 quantity,
             });
         }
@@ -441,27 +580,26 @@ impl Sim {
     /// Elastic energy in bonds and active contacts [J].
     pub fn elastic_energy(&self) -> f64 {
         let k = self.kinematics();
-        self.bonds
-            .iter()
+        self.bonds()
             .map(|b| bond_energy(b, &k, &self.law))
             .sum::<f64>()
             + self
-                .contacts
-                .iter()
+                .contacts()
                 .map(|c| contact_energy(c, &k, &self.law))
                 .sum::<f64>()
     }
 
     /// Number of active frictional contacts [-].
     pub fn n_active_contacts(&self) -> usize {
-        self.contacts.iter().filter(|c| c.active).count()
+        self.contacts().filter(|c| c.active).count()
     }
 
     /// Bytes held by the particle state and its per-particle workspace: state and reference
-    /// position, and the two offset arrays of each of the bond and contact adjacencies [B].
+    /// position, the two offset arrays of each of the bond and contact adjacencies, the
+    /// pending-contact slot and the input index [B].
     pub fn bytes_particles(&self) -> usize {
         let n = self.particles.len();
-        n * (5 * 24 + 3 * 8 + 2) + n * 24 + 2 * 2 * 4 * (n + 1)
+        n * (5 * 24 + 3 * 8 + 2) + n * 24 + 2 * 2 * 4 * (n + 1) + 2 * 4 * n
     }
 
     /// Bytes per bond: the bond (40 B), its scratch (56 B) and its adjacency entry (4 B) [B].

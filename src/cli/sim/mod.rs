@@ -443,7 +443,8 @@ pub struct RunStats {
     pub bytes_per_bond: usize,
     /// Contact-list rebuilds [-].
     pub contact_rebuilds: u64,
-    /// Wall time per stage [s]: rebuild, bonds, contacts, integrate, breaks.
+    /// Wall time per stage [s]: contact-list rebuild, bond and contact laws (one parallel
+    /// pass), pending contacts (serial), gather and integrate, breaks.
     pub stage_s: [f64; 5],
 }
 
@@ -494,7 +495,7 @@ impl RunClock {
             bytes_per_particle: sim.bytes_particles() as f64 / n as f64,
             bytes_per_bond: Sim::bytes_per_bond(),
             contact_rebuilds: sim.n_rebuilds,
-            stage_s: [tm.rebuild, tm.bonds, tm.contacts, tm.integrate, tm.breaks]
+            stage_s: [tm.rebuild, tm.laws, tm.pending, tm.integrate, tm.breaks]
                 .map(|d| d.as_secs_f64()),
         }
     }
