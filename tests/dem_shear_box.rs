@@ -180,7 +180,7 @@ offset_m = 0.1
 
 #[test]
 fn dataset_rows_are_replaced_by_id_and_parse_back() {
-    use riedel::cli::sim::shear_box::upsert_dataset;
+    use riedel::cli::sim::shear_box::{remove_dataset_row, upsert_dataset};
     use riedel::dataset::{Material, Method, Record, parse_csv};
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("dem_generated.csv");
@@ -209,4 +209,13 @@ fn dataset_rows_are_replaced_by_id_and_parse_back() {
     assert!((tt.omega.to_degrees() - 31.0).abs() < 1e-9);
     assert!((tt.s_over_t - 2.5).abs() < 1e-12);
     assert_eq!(tt.method, Method::Simulated);
+    // a rerun without a usable point takes its earlier point out; other ids and sources stay
+    assert!(remove_dataset_row(&path, "TT_20", "riedel_dem").unwrap());
+    assert!(!remove_dataset_row(&path, "TT_20", "riedel_dem").unwrap());
+    assert!(!remove_dataset_row(&path, "PSS_Tref", "other_source").unwrap());
+    let set = parse_csv(&std::fs::read(&path).unwrap(), "dem_generated.csv").unwrap();
+    let ids: Vec<_> = set.records.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["PSS_Tref"]);
+    assert!(!remove_dataset_row(&dir.path().join("none.csv"), "x", "riedel_dem").unwrap());
+    assert!(!dir.path().join("none.csv").exists());
 }

@@ -54,19 +54,6 @@ pub struct MeasureArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Read a `cracks.csv` written by `riedel sim`.
-pub fn read_cracks_csv(path: &Path) -> Result<Vec<CrackEvent>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut v = Vec::new();
-    for (k, row) in r.deserialize().enumerate() {
-        let c: CrackEvent =
-            row.with_context(|| format!("{} row {}: not a crack record", path.display(), k + 2))?;
-        v.push(c);
-    }
-    Ok(v)
-}
-
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
     #[derive(serde::Deserialize)]
     struct File {
@@ -160,7 +147,7 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         };
         let lo = [0, 1].map(|k| sum["setup"]["lower_m"][k].as_f64().unwrap_or(f64::NAN));
         let hi = [0, 1].map(|k| sum["setup"]["upper_m"][k].as_f64().unwrap_or(f64::NAN));
-        let cracks = read_cracks_csv(&dir.join("cracks.csv"))?;
+        let cracks = super::sim::cracks_file::read(dir)?;
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
         let early = shear_box::cracks_until(&cracks, start, speed, at);

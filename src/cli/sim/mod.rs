@@ -56,6 +56,7 @@ use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::{CrackEvent, DemError, Material, Particles, Sim, SimParams, setup, vtk};
 use crate::io::write_string_atomic;
 
+pub mod cracks_file;
 pub mod shear_box;
 pub mod uniaxial;
 
@@ -193,6 +194,9 @@ pub struct OutputConfig {
     pub vtk_every: u64,
     /// Write a final VTK snapshot. Default false.
     pub vtk_final: bool,
+    /// `cracks.parquet` beside `cracks.csv`: `auto` (≥ 100 000 cracks, the default),
+    /// `always` or `never`.
+    pub cracks_parquet: cracks_file::CracksParquet,
 }
 
 impl Default for OutputConfig {
@@ -201,6 +205,7 @@ impl Default for OutputConfig {
             record_every: 10,
             vtk_every: 0,
             vtk_final: false,
+            cracks_parquet: cracks_file::CracksParquet::Auto,
         }
     }
 }

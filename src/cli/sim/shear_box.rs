@@ -84,6 +84,9 @@ pub fn run_config(
     ))
 }
 
+/// The `source` of the dataset rows of `riedel sim` runs.
+pub const DEM_SOURCE: &str = "riedel_dem";
+
 /// The dataset row of a run, or why there is none (a measurement without ω or S, or one that
 /// moved by more than the tolerance across the stability check).
 pub fn dataset_record(sum: &ShearBoxSummary, id: &str) -> Result<Record, String> {
@@ -106,7 +109,7 @@ pub fn dataset_record(sum: &ShearBoxSummary, id: &str) -> Result<Record, String>
     let t = sum.setup.thickness_m;
     Ok(Record {
         id: id.to_string(),
-        source: "riedel_dem".into(),
+        source: DEM_SOURCE.into(),
         material: Material::Dem,
         method: Method::Simulated,
         mode: sum.spec.mode,
@@ -141,6 +144,21 @@ fn fmt_rel(v: Option<f64>) -> String {
 /// Replace the row of `rec.id` from the same source in the dataset file `path` (created when
 /// absent) by `rec`; written atomically.
 pub fn upsert_dataset(path: &Path, rec: Record) -> Result<()> {
+    let (id, source) = (rec.id.clone(), rec.source.clone());
+    set_dataset_row(path, &id, &source, Some(rec)).map(|_| ())
+}
+
+/// Remove the row of run `id` from source `source` in the dataset at `path` (a run measured
+/// again without a usable point must not leave its earlier point behind); returns whether one
+/// was there. A missing file is left missing.
+pub fn remove_dataset_row(path: &Path, id: &str, source: &str) -> Result<bool> {
+    if !path.exists() {
+        return Ok(false);
+    }
+    set_dataset_row(path, id, source, None)
+}
+
+fn set_dataset_row(path: &Path, id: &str, source: &str, rec: Option<Record>) -> Result<bool> {
     let name = path.display().to_string();
     let mut records = if path.exists() {
         let bytes = std::fs::read(path)?;
@@ -148,10 +166,16 @@ pub fn upsert_dataset(path: &Path, rec: Record) -> Result<()> {
     } else {
         Vec::new()
     };
-    records.retain(|r| !(r.id == rec.id && r.source == rec.source));
-    records.push(rec);
+    let before = records.len();
+    records.retain(|r| !(r.id == id && r.source == source));
+    let removed = records.len() < before;
+    if rec.is_none() && !removed {
+        return Ok(false);
+    }
+    records.extend(rec);
     records.sort_by(|a, b| a.id.cmp(&b.id));
-    write_string_atomic(path, &dataset::records_to_csv(&records))
+    write_string_atomic(path, &dataset::records_to_csv(&records))?;
+    Ok(removed)
 }
 
 /// The top view of the cracks up to the measured offset, with the fitted fractures.
@@ -222,9 +246,15 @@ pub fn finish(
                 g.info(format!("{stem}: point added to {}", path.display()));
             }
             Err(why) => {
+                let stale = remove_dataset_row(path, stem, DEM_SOURCE)?;
                 g.info(format!(
-                    "{stem}: point NOT added to {}: {why}",
-                    path.display()
+                    "{stem}: point NOT added to {}{}: {why}",
+                    path.display(),
+                    if stale {
+                        " (its earlier point removed)"
+                    } else {
+                        ""
+                    }
                 ));
                 summary.dataset_note = Some(why);
             }
@@ -279,7 +309,7 @@ pub fn remeasure(
         stored.spec,
         spec
     );
-    let cracks = crate::cli::measure::read_cracks_csv(&out.join("cracks.csv"))?;
+    let cracks = super::cracks_file::read(out)?;
     let pp = out.join("progress.csv");
     let mut offsets = Vec::new();
     let mut r =
@@ -361,7 +391,12 @@ pub fn run_and_write(
     }
     summary.config_sha256 = config_sha256(config)?;
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;
-    write_atomic(&out.join("cracks.csv"), &csv_bytes(cracks.iter())?)?;
+    if super::cracks_file::write(out, &cracks, cfg.output.cracks_parquet)? {
+        g.info(format!(
+            "{stem}: {} cracks also in cracks.parquet",
+            cracks.len()
+        ));
+    }
     super::write_final_vtk(cfg, out, &sim, &cracks)?;
     let offsets: Vec<f64> = progress.iter().map(|p| p.offset_m).collect();
     finish(&mut summary, &cracks, &offsets, cfg, stem, out, dataset, g)?;

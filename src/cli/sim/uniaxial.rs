@@ -106,7 +106,12 @@ pub fn run_and_write(
         .iter()
         .filter(|s| s.step % every == 0 || s.step == peak_step || s.step == last);
     write_atomic(&out.join("stress_strain.csv"), &csv_bytes(rows)?)?;
-    write_atomic(&out.join("cracks.csv"), &csv_bytes(cracks.iter())?)?;
+    if super::cracks_file::write(out, &cracks, cfg.output.cracks_parquet)? {
+        g.info(format!(
+            "{stem}: {} cracks also in cracks.parquet",
+            cracks.len()
+        ));
+    }
     super::write_final_vtk(cfg, out, &sim, &cracks)?;
     write_string_atomic(
         &out.join("summary.json"),
