@@ -242,6 +242,8 @@ theta_deg = 20.0
 offset_m = 0.3
 settle_steps = 300
 progress_every_m = 0.03
+[output]
+cracks_parquet = "always"
 "#;
     fs::create_dir_all(d.path().join("sims")).unwrap();
     fs::write(d.path().join("sims/TT_20.toml"), cfg).unwrap();
@@ -260,6 +262,7 @@ progress_every_m = 0.03
         "progress.csv",
         "measure_series.csv",
         "cracks.csv",
+        "cracks.parquet",
     ] {
         assert!(run.join(f).exists(), "{f} missing");
     }
@@ -288,6 +291,20 @@ progress_every_m = 0.03
     let m: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap();
     assert!((m["at_offset_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    // without the CSV the run is read from cracks.parquet, to the same measurement
+    fs::remove_file(run.join("cracks.csv")).unwrap();
+    let out = riedel(
+        d.path(),
+        &["measure", "runs/TT_20", "--at-offset-m", "0.2", "--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m2: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap();
+    assert_eq!(m, m2);
     let out = riedel(
         d.path(),
         &[
