@@ -7,12 +7,15 @@
 //!
 //! # Stages (one call of [`Sim::step`])
 //! ```text
+//! 0. set-up (Sim::new)   particles stored along a Morton curve (order), bonds, critical dt
 //! 1. contacts::rebuild   Verlet list of candidate pairs (cell list), only when a particle moved > skin/2
-//! 2. bonds::bond_forces  cohesive law per bond, in parallel, into per-bond scratch; breaks → CrackEvent
-//! 3. contacts::forces    frictional law per candidate pair, in parallel, into per-pair scratch
+//! 2. laws                bond law (bonds::bond_forces) and contact law per pair, one parallel
+//!                        pass, into per-pair scratch; breaks → CrackEvent
+//! 3. pending contacts    pairs broken since the last flush, serially (contacts::Pending)
 //! 4. integrate           per particle, in parallel: gather the scratch in a fixed order, Cundall
 //!                        damping, leapfrog, prescribed velocities of the particle's group
-//! 5. bookkeeping         broken bonds removed (order kept), shear-broken ones become contacts
+//! 5. bookkeeping         broken bonds marked dead, their pairs pending contacts; folded into
+//!                        the sorted lists when enough are pending or before a rebuild
 //! ```
 //! No stage uses float atomics and every sum runs in a fixed order: the state after N steps is
 //! bit-identical whatever the number of rayon threads.

@@ -408,8 +408,8 @@ impl Sim {
                 radius: &self.particles.radius,
                 dt: self.params.dt_s,
             };
-            // one parallel pass over the bonds' and the contacts' chunks (one fork-join a step
-            // instead of two), in the order of their first particle: both lists are sorted by
+            // one parallel pass over the bonds' and the contacts' chunks (one fork-join for
+            // both laws instead of two), in the order of their first particle: both lists are sorted by
             // i, so each thread's share of the tasks is one region of the Morton-ordered
             // particles, the one it will also gather and integrate
             let bc = chunk_len(self.bonds.len(), PAIR_CHUNK);
