@@ -279,32 +279,23 @@ cracks_parquet = "always"
         "{}",
         j["dataset_note"]
     );
-    let out = riedel(
-        d.path(),
-        &["measure", "runs/TT_20", "--at-offset-m", "0.2", "--quiet"],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let m: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap();
+    let measure_at_0_2 = || -> serde_json::Value {
+        let out = riedel(
+            d.path(),
+            &["measure", "runs/TT_20", "--at-offset-m", "0.2", "--quiet"],
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap()
+    };
+    let m = measure_at_0_2();
     assert!((m["at_offset_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
     // without the CSV the run is read from cracks.parquet, to the same measurement
     fs::remove_file(run.join("cracks.csv")).unwrap();
-    let out = riedel(
-        d.path(),
-        &["measure", "runs/TT_20", "--at-offset-m", "0.2", "--quiet"],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let m2: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap();
-    assert_eq!(m, m2);
+    assert_eq!(m, measure_at_0_2());
     let out = riedel(
         d.path(),
         &[

@@ -18,19 +18,25 @@ pub struct CellGrid {
     items: Vec<u32>,
 }
 
+/// Bounding box of the points `pos` [m]: (min corner, max corner); (+∞, −∞) when empty.
+pub fn bounds(pos: &[V3]) -> (V3, V3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in pos {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (lo, hi)
+}
+
 impl CellGrid {
     /// Sort `pos` into cells of width ≥ `cell_m` [m]. The width is enlarged when needed so that
     /// the grid has at most ~2 cells per particle (sparse clouds stay cheap).
     pub fn build(pos: &[V3], cell_m: f64) -> Self {
         assert!(cell_m > 0.0 && cell_m.is_finite(), "cell size must be > 0");
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pos {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
+        let (mut lo, mut hi) = bounds(pos);
         if pos.is_empty() {
             lo = [0.0; 3];
             hi = [0.0; 3];

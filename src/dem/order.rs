@@ -40,14 +40,7 @@ pub fn morton_key(c: [u64; 3]) -> u64 {
 /// a deterministic permutation.
 pub fn morton_order(pos: &[V3], cell_m: f64) -> Vec<u32> {
     assert!(cell_m > 0.0 && cell_m.is_finite(), "cell size must be > 0");
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in pos {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = super::grid::bounds(pos);
     let span = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
     let cell = cell_m.max(span / ((1u64 << BITS) - 1) as f64);
     let max_c = ((1u64 << BITS) - 1) as f64;
