@@ -103,25 +103,27 @@ pub fn read_parquet(path: &Path) -> Result<Vec<CrackEvent>> {
             .map_err(|_| anyhow!("{p}: no column {name}"))
     };
     let null = |name: &str, k: usize| anyhow!("{p} row {}: {name} is empty", k + 1);
+    // the values of a column, each one present
+    fn present<T>(
+        vals: impl Iterator<Item = Option<T>>,
+        null: impl Fn(usize) -> anyhow::Error,
+    ) -> Result<Vec<T>> {
+        vals.enumerate()
+            .map(|(k, v)| v.ok_or_else(|| null(k)))
+            .collect()
+    }
     let f64s = |name: &str| -> Result<Vec<f64>> {
         let c = typed(column(name)?.f64(), &p, name, "f64")?;
-        c.iter()
-            .enumerate()
-            .map(|(k, v)| v.ok_or_else(|| null(name, k)))
-            .collect()
+        present(c.iter(), |k| null(name, k))
     };
     let u32s = |name: &str| -> Result<Vec<u32>> {
         let c = typed(column(name)?.u32(), &p, name, "u32")?;
-        c.iter()
-            .enumerate()
-            .map(|(k, v)| v.ok_or_else(|| null(name, k)))
-            .collect()
+        present(c.iter(), |k| null(name, k))
     };
-    let steps: Vec<u64> = typed(column("step")?.u64(), &p, "step", "u64")?
-        .iter()
-        .enumerate()
-        .map(|(k, v)| v.ok_or_else(|| null("step", k)))
-        .collect::<Result<_>>()?;
+    let steps = present(
+        typed(column("step")?.u64(), &p, "step", "u64")?.iter(),
+        |k| null("step", k),
+    )?;
     let kinds: Vec<CrackKind> = typed(column("kind")?.str(), &p, "kind", "text")?
         .iter()
         .enumerate()
