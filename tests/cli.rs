@@ -350,3 +350,96 @@ cracks_parquet = "always"
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("was made with another drive"));
 }
+
+/// Realizations through the binary: `sweep --seeds 1-2` runs a tiny box on two packings, writes
+/// one row per run (realizations.csv) and one per config (the mean), skips finished runs on a
+/// second call (`--list` says `done`), and reruns them with `--force`.
+#[test]
+fn sweep_realizations_list_skip_and_force() {
+    let d = project();
+    let cfg = r#"
+[packing.shear_box]
+length_m = 300.0
+width_over_length = 0.5
+t_ref_over_length = 0.2
+diameters_across_t = 5
+seed = 3
+[experiment]
+kind = "shear_box"
+mode = "pss"
+offset_m = 0.2
+settle_steps = 200
+progress_every_m = 0.05
+"#;
+    fs::create_dir_all(d.path().join("sims")).unwrap();
+    fs::write(d.path().join("sims/PSS_Tref.toml"), cfg).unwrap();
+    let sweep = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "sims/PSS_Tref.toml",
+            "--seeds",
+            "1-2",
+            "--out-root",
+            "runs",
+            "--reports",
+            "rep",
+            "--no-dataset",
+        ];
+        args.extend_from_slice(extra);
+        let out = riedel(d.path(), &args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    let listed = String::from_utf8(sweep(&["--list"]).stdout).unwrap();
+    assert_eq!(
+        listed,
+        "id,state,folder\nPSS_Tref/seed1,pending,runs/PSS_Tref/seed1\nPSS_Tref/seed2,pending,runs/PSS_Tref/seed2\n"
+    );
+    let first = String::from_utf8(sweep(&[]).stderr).unwrap();
+    assert_eq!(first.matches(": simulate").count(), 2, "{first}");
+    let summary = |s: u64| -> serde_json::Value {
+        serde_json::from_str(
+            &fs::read_to_string(d.path().join(format!("runs/PSS_Tref/seed{s}/summary.json")))
+                .unwrap(),
+        )
+        .unwrap()
+    };
+    // two packings: other spheres
+    assert_ne!(
+        summary(1)["generated"]["porosity"],
+        summary(2)["generated"]["porosity"]
+    );
+    let per_run = fs::read_to_string(d.path().join("rep/realizations.csv")).unwrap();
+    assert_eq!(per_run.lines().count(), 3, "{per_run}");
+    let table = fs::read_to_string(d.path().join("rep/table2_dem_vs_paper.csv")).unwrap();
+    assert_eq!(table.lines().count(), 2, "one row per config: {table}");
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("realizations"), "2");
+    assert_eq!(col("seed"), "");
+    parse_svg(&d.path().join("rep/dem_standard/topview_PSS_Tref_seed2.svg"));
+    let listed = String::from_utf8(sweep(&["--list"]).stdout).unwrap();
+    assert_eq!(listed.matches(",done,").count(), 2, "{listed}");
+    let again = String::from_utf8(sweep(&[]).stderr).unwrap();
+    assert_eq!(again.matches(": measure again").count(), 2, "{again}");
+    assert_eq!(
+        fs::read_to_string(d.path().join("rep/table2_dem_vs_paper.csv")).unwrap(),
+        table,
+        "measured again to the same table"
+    );
+    let forced = String::from_utf8(sweep(&["--force"]).stderr).unwrap();
+    assert_eq!(forced.matches(": simulate").count(), 2, "{forced}");
+    // another config text makes the runs stale
+    fs::write(
+        d.path().join("sims/PSS_Tref.toml"),
+        cfg.replace("offset_m = 0.2", "offset_m = 0.25"),
+    )
+    .unwrap();
+    let listed = String::from_utf8(sweep(&["--list"]).stdout).unwrap();
+    assert_eq!(listed.matches(",stale (hash ").count(), 2, "{listed}");
+}

@@ -11,7 +11,7 @@ use super::Global;
 use super::data::{default_datasets, load_all};
 use super::fit::{fit_with_bootstrap, print_summary, with_threads, write_fit};
 use super::invert::{load_catalogue, summary_table, write_invert_outputs};
-use super::sweep::{copy_topviews, sweep, write_tables};
+use super::sweep::{copy_topviews, plan, sweep, write_tables};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_each};
@@ -57,7 +57,9 @@ fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
         .collect();
     configs.sort();
     let out_root = a.root.join("sims/out/quick");
-    let swept = with_threads(a.threads, || sweep(&configs, &out_root, false, None, &g))??;
+    // Always simulated again (force): the report shows what this build of the engine gives.
+    let runs = plan(&configs, None, &out_root)?;
+    let swept = with_threads(a.threads, || sweep(&runs, false, true, &g))??;
     let quick = reports.join("dem_quick");
     let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
     let runs: Vec<_> = swept.iter().map(|s| s.run.clone()).collect();

@@ -10,6 +10,12 @@ use crate::dataset::{EchelonSet, Mode};
 pub struct DemRun {
     /// Run id (the config's stem, e.g. `TT_20`, the paper's Table 2 id).
     pub id: String,
+    /// Packing seed of a single run; none for a mean over realizations.
+    pub seed: Option<u64>,
+    /// Runs (realizations: packings) this row stands for [-].
+    pub realizations: usize,
+    /// Of them, those whose measurement passed its stability check [-].
+    pub stable_realizations: usize,
     /// Loading mode.
     pub mode: Mode,
     /// Tilt θ_D or θ_C [deg].
@@ -34,10 +40,87 @@ pub struct DemRun {
     pub s_over_t_sd: Option<f64>,
     /// Fractures kept [-].
     pub n_fractures: usize,
-    /// Whether the measurement passed its stability check.
+    /// Whether the measurement passed its stability check (for a mean over realizations: at
+    /// least half of them, and one, did).
     pub stable: bool,
-    /// Wall time of the stepping [s].
+    /// Wall time of the stepping [s] (summed over realizations).
     pub wall_s: f64,
+}
+
+/// One row per config id: the mean over its realizations (runs of the same id on other
+/// packings), in first-seen order. ω and S/T are averaged over the stable realizations that
+/// measured both (over all that measured both when none is stable); their sd is the sd between
+/// those realizations (n − 1) when there are at least two, else the one run's own sd over its
+/// fractures. A config with one run is returned unchanged.
+pub fn aggregate_realizations(runs: &[DemRun]) -> Vec<DemRun> {
+    let mut ids: Vec<&str> = Vec::new();
+    for r in runs {
+        if !ids.contains(&r.id.as_str()) {
+            ids.push(&r.id);
+        }
+    }
+    ids.iter()
+        .map(|id| {
+            let group: Vec<&DemRun> = runs.iter().filter(|r| r.id == *id).collect();
+            if group.len() == 1 {
+                return group[0].clone();
+            }
+            let measured = |r: &&&DemRun| r.omega_deg.is_some() && r.s_over_t.is_some();
+            let stable: Vec<&DemRun> = group
+                .iter()
+                .filter(|r| r.stable)
+                .filter(measured)
+                .copied()
+                .collect();
+            let used: Vec<&DemRun> = if stable.is_empty() {
+                group.iter().filter(measured).copied().collect()
+            } else {
+                stable
+            };
+            let n_stable = group.iter().filter(|r| r.stable).count();
+            let stats = |f: &dyn Fn(&DemRun) -> Option<f64>,
+                         sd: &dyn Fn(&DemRun) -> Option<f64>| {
+                let v: Vec<f64> = used.iter().filter_map(|r| f(r)).collect();
+                match v.len() {
+                    0 => (None, None),
+                    1 => (Some(v[0]), sd(used[0])),
+                    n => {
+                        let m = v.iter().sum::<f64>() / n as f64;
+                        let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64;
+                        (Some(m), Some(var.sqrt()))
+                    }
+                }
+            };
+            let (omega_deg, omega_sd_deg) = stats(&|r| r.omega_deg, &|r| r.omega_sd_deg);
+            let (s_over_t, s_over_t_sd) = stats(&|r| r.s_over_t, &|r| r.s_over_t_sd);
+            let first = group[0];
+            let n = group.len();
+            DemRun {
+                id: first.id.clone(),
+                seed: None,
+                realizations: n,
+                stable_realizations: n_stable,
+                mode: first.mode,
+                theta_deg: first.theta_deg,
+                thickness_k: first.thickness_k,
+                thickness_m: first.thickness_m,
+                diameters_across_t: group.iter().map(|r| r.diameters_across_t).sum::<f64>()
+                    / n as f64,
+                particles: (group.iter().map(|r| r.particles as f64).sum::<f64>() / n as f64)
+                    .round() as usize,
+                offset_over_t: first.offset_over_t,
+                omega_deg,
+                omega_sd_deg,
+                s_over_t,
+                s_over_t_sd,
+                n_fractures: (used.iter().map(|r| r.n_fractures as f64).sum::<f64>()
+                    / used.len().max(1) as f64)
+                    .round() as usize,
+                stable: n_stable >= 1 && 2 * n_stable >= n,
+                wall_s: group.iter().map(|r| r.wall_s).sum(),
+            }
+        })
+        .collect()
 }
 
 /// One row of `table2_dem_vs_paper.csv`: our run beside the paper's of the same id.
@@ -67,8 +150,14 @@ pub struct ComparisonRow {
     pub s_over_t_sd: Option<f64>,
     /// Fractures we kept [-].
     pub n_fractures: usize,
-    /// Our measurement passed its stability check.
+    /// Our measurement passed its stability check (a mean: at least half of its realizations).
     pub stable: bool,
+    /// Packing seed (empty for a mean over realizations).
+    pub seed: Option<u64>,
+    /// Realizations the row stands for [-].
+    pub realizations: usize,
+    /// Of them, stable [-].
+    pub stable_realizations: usize,
     /// The paper's ω (Table 2) [deg].
     pub paper_omega_deg: Option<f64>,
     /// The paper's S/T (Table 2, S over T in T_ref units) [-].
@@ -90,6 +179,9 @@ pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<Comparis
             let ps = p.map(|p| p.s_over_t);
             ComparisonRow {
                 id: r.id.clone(),
+                seed: r.seed,
+                realizations: r.realizations,
+                stable_realizations: r.stable_realizations,
                 mode: r.mode,
                 theta_deg: r.theta_deg,
                 thickness_k: r.thickness_k,
@@ -150,6 +242,9 @@ mod tests {
     fn run(id: &str, mode: Mode, theta: f64, w: Option<f64>, st: Option<f64>) -> DemRun {
         DemRun {
             id: id.into(),
+            seed: Some(1),
+            realizations: 1,
+            stable_realizations: 1,
             mode,
             theta_deg: theta,
             thickness_k: Some(1.0),
@@ -196,5 +291,41 @@ mod tests {
         // three transtension rows of Table 2 and ours
         assert_eq!(pts.len(), 4);
         assert_eq!(pts.iter().filter(|p| p.source == "riedel DEM").count(), 1);
+    }
+
+    #[test]
+    fn realizations_average_the_stable_runs() {
+        let mut a = run("PSS_Tref", Mode::Pss, 0.0, Some(30.0), Some(2.0));
+        let mut b = run("PSS_Tref", Mode::Pss, 0.0, Some(34.0), Some(3.0));
+        let mut c = run("PSS_Tref", Mode::Pss, 0.0, Some(80.0), Some(9.0));
+        c.stable = false;
+        c.stable_realizations = 0;
+        (a.seed, b.seed, c.seed) = (Some(1), Some(2), Some(3));
+        a.omega_sd_deg = Some(0.5);
+        let other = run("TT_20", Mode::Transtension, 20.0, Some(25.0), Some(2.1));
+        let m = aggregate_realizations(&[a.clone(), other.clone(), b, c]);
+        assert_eq!(m.len(), 2);
+        assert_eq!(m[1], other, "a config with one run is unchanged");
+        let p = &m[0];
+        assert_eq!(
+            (p.realizations, p.stable_realizations, p.seed),
+            (3, 2, None)
+        );
+        assert!(p.stable, "2 of 3 stable");
+        // the unstable 80° run is left out: mean of 30 and 34, sd √8
+        assert!((p.omega_deg.unwrap() - 32.0).abs() < 1e-12);
+        assert!((p.omega_sd_deg.unwrap() - 8f64.sqrt()).abs() < 1e-12);
+        assert!((p.s_over_t.unwrap() - 2.5).abs() < 1e-12);
+        assert!((p.s_over_t_sd.unwrap() - 0.5f64.sqrt()).abs() < 1e-12);
+        // one stable of three: the point is the stable run's, with its own sd, and unstable
+        let mut d = a.clone();
+        d.stable = false;
+        d.stable_realizations = 0;
+        let mut e = d.clone();
+        e.omega_deg = Some(50.0);
+        let m = aggregate_realizations(&[a, d, e]);
+        assert_eq!(m[0].omega_deg, Some(30.0));
+        assert_eq!(m[0].omega_sd_deg, Some(0.5));
+        assert!(!m[0].stable);
     }
 }

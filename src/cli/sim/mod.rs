@@ -288,6 +288,27 @@ impl SimConfig {
     }
 }
 
+impl SimConfig {
+    /// The same config on another generated packing: `seed` replaces the seed of
+    /// `[packing.shear_box]` or `[packing.generate]` (a realization). A packing file has no seed
+    /// to replace: that is an error.
+    pub fn with_seed(&self, seed: u64) -> Result<SimConfig, DemError> {
+        let mut c = self.clone();
+        if let Some(b) = c.packing.shear_box.as_mut() {
+            b.seed = seed;
+        } else if let Some(g) = c.packing.generate.as_mut() {
+            g.seed = seed;
+        } else {
+            return Err(DemError::invalid(
+                "packing.file",
+                "a packing file",
+                "has no seed: realizations (--seeds) need a generated packing",
+            ));
+        }
+        Ok(c)
+    }
+}
+
 /// Read, parse and validate a config file.
 pub fn load_config(path: &Path) -> Result<SimConfig> {
     let text = std::fs::read_to_string(path)
@@ -607,8 +628,22 @@ pub fn run_file(
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("sims/out").join(&stem));
+    run_loaded(config, &cfg, None, &stem, &out, dataset, g)
+}
+
+/// Run a loaded config (`cfg`, read from `config`, with its packing seed replaced by `seed`
+/// when given: see [`SimConfig::with_seed`]) into `out`, naming the run `stem` in messages.
+pub fn run_loaded(
+    config: &Path,
+    cfg: &SimConfig,
+    seed: Option<u64>,
+    stem: &str,
+    out: &Path,
+    dataset: Option<&Path>,
+    g: &Global,
+) -> Result<Outcome> {
     let base = config.parent().map(Path::to_path_buf).unwrap_or_default();
-    let pk = load_packing(&cfg, &base, Some(Path::new(CACHE_DIR)))?;
+    let pk = load_packing(cfg, &base, Some(Path::new(CACHE_DIR)))?;
     g.info(format!(
         "{}: {} spheres from {}",
         stem,
@@ -617,10 +652,10 @@ pub fn run_file(
     ));
     match cfg.experiment {
         ExperimentConfig::Uniaxial(spec) => Ok(Outcome::Uniaxial(uniaxial::run_and_write(
-            &cfg, &spec, config, &stem, pk, &out, g,
+            cfg, &spec, config, stem, pk, out, g,
         )?)),
         ExperimentConfig::ShearBox(spec) => Ok(Outcome::ShearBox(Box::new(
-            shear_box::run_and_write(&cfg, &spec, config, &stem, pk, &out, dataset, g)?,
+            shear_box::run_and_write(cfg, &spec, config, seed, stem, pk, out, dataset, g)?,
         ))),
     }
 }

@@ -200,8 +200,18 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
 
 /// First 16 hex digits of the SHA-256 of the config file.
 pub fn config_sha256(config: &Path) -> Result<String> {
+    run_sha256(config, None)
+}
+
+/// First 16 hex digits of the SHA-256 of the config file, with the packing seed that overrides
+/// the file's (a realization of a sweep, `riedel sweep --seeds`) appended to the text.
+pub fn run_sha256(config: &Path, seed: Option<u64>) -> Result<String> {
     use sha2::Digest;
-    let text = std::fs::read(config)?;
+    let mut text = std::fs::read(config)
+        .with_context(|| format!("cannot read config {}", config.display()))?;
+    if let Some(s) = seed {
+        text.extend_from_slice(format!("\n# riedel sweep: packing seed = {s}\n").as_bytes());
+    }
     let h = sha2::Sha256::digest(&text);
     Ok(h.iter().take(8).map(|b| format!("{b:02x}")).collect())
 }
@@ -283,10 +293,12 @@ struct StoredRun {
 
 /// Measure a finished run in `out` again (its `summary.json`, `cracks.csv` and `progress.csv`)
 /// with the config's `[measure]` options and offset, and rewrite its measurement outputs.
+#[allow(clippy::too_many_arguments)]
 pub fn remeasure(
     cfg: &SimConfig,
     spec: &ShearBoxSpec,
     config: &Path,
+    seed: Option<u64>,
     stem: &str,
     out: &Path,
     dataset: Option<&Path>,
@@ -334,7 +346,7 @@ pub fn remeasure(
         setup: stored.setup,
         result: stored.result,
         measurement,
-        config_sha256: config_sha256(config)?,
+        config_sha256: run_sha256(config, seed)?,
         dataset_note: None,
     };
     finish(&mut summary, &cracks, &offsets, cfg, stem, out, dataset, g)?;
@@ -347,6 +359,7 @@ pub fn run_and_write(
     cfg: &SimConfig,
     spec: &ShearBoxSpec,
     config: &Path,
+    seed: Option<u64>,
     stem: &str,
     pk: LoadedPacking,
     out: &Path,
@@ -389,7 +402,7 @@ pub fn run_and_write(
     if let Some(e) = vtk_err {
         return Err(e.context("writing a VTK snapshot"));
     }
-    summary.config_sha256 = config_sha256(config)?;
+    summary.config_sha256 = run_sha256(config, seed)?;
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;
     if super::cracks_file::write(out, &cracks, cfg.output.cracks_parquet)? {
         g.info(format!(

@@ -1,0 +1,308 @@
+//! `reports/fig8a_dem.svg`: S/T against ω for the DEM alone (the paper's Figure 8-a): the
+//! paper's Table 2 beside this DEM's per-configuration means over realizations, with their sd
+//! between realizations as error bars, the first-generation and the longer-set measurements
+//! told apart, and Equation 8 as published.
+
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::PlotError;
+use crate::dataset::EchelonSet;
+use crate::law::ArctanLaw;
+
+const FIG: &str = "fig8a_dem.svg";
+
+/// Which measurement of a run a point comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fig8aSet {
+    /// The paper's Table 2 (Yade, Donzé et al.).
+    PaperTable2,
+    /// This DEM, the first dense generation of surface fractures.
+    FirstGeneration,
+    /// This DEM, the longer fractures (those that keep growing), at maturity.
+    LongerSet,
+}
+
+impl Fig8aSet {
+    fn label(self) -> &'static str {
+        match self {
+            Fig8aSet::PaperTable2 => "Table 2 (paper, Yade)",
+            Fig8aSet::FirstGeneration => "riedel DEM, first generation",
+            Fig8aSet::LongerSet => "riedel DEM, longer set (mature)",
+        }
+    }
+    fn colour(self) -> RGBColor {
+        match self {
+            Fig8aSet::PaperTable2 => RGBColor(0, 0, 0),
+            Fig8aSet::FirstGeneration => RGBColor(0, 110, 200),
+            Fig8aSet::LongerSet => RGBColor(200, 30, 30),
+        }
+    }
+}
+
+/// One point of Figure 8-a (also a row of `fig8a_points.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fig8aPoint {
+    /// Configuration id (Table 2's).
+    pub id: String,
+    /// Which set.
+    pub set: Fig8aSet,
+    /// ω [deg].
+    pub omega_deg: f64,
+    /// sd of ω between realizations (or over one run's fractures) [deg].
+    pub omega_sd_deg: Option<f64>,
+    /// S/T [-].
+    pub s_over_t: f64,
+    /// sd of S/T [-].
+    pub s_over_t_sd: Option<f64>,
+    /// Realizations averaged [-] (1 for Table 2's points).
+    pub realizations: usize,
+    /// Whether the point passed its stability rule (Table 2's: true).
+    pub stable: bool,
+}
+
+/// The paper's Table 2 as points of the figure.
+pub fn table2_points(table2: &EchelonSet) -> Vec<Fig8aPoint> {
+    table2
+        .records
+        .iter()
+        .map(|r| Fig8aPoint {
+            id: r.id.clone(),
+            set: Fig8aSet::PaperTable2,
+            omega_deg: r.omega.to_degrees(),
+            omega_sd_deg: r.omega_sd.map(f64::to_degrees),
+            s_over_t: r.s_over_t,
+            s_over_t_sd: r.s_over_t_sd,
+            realizations: 1,
+            stable: true,
+        })
+        .collect()
+}
+
+/// Render the figure. Unstable points are drawn hollow and listed as such in the legend.
+pub fn fig8a_svg(points: &[Fig8aPoint], title: &str) -> Result<String, PlotError> {
+    let mut buf = String::new();
+    draw(&mut buf, points, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(buf)
+}
+
+fn draw<'a>(
+    buf: &'a mut String,
+    points: &[Fig8aPoint],
+    title: &str,
+) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (900, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (main, side) = root.split_horizontally(660);
+    let hi = |p: &Fig8aPoint| p.s_over_t + p.s_over_t_sd.unwrap_or(0.0);
+    let y_max = points
+        .iter()
+        .map(hi)
+        .fold(4.0f64, f64::max)
+        .min(12.0)
+        .ceil();
+    let x_max = points
+        .iter()
+        .map(|p| p.omega_deg + p.omega_sd_deg.unwrap_or(0.0))
+        .fold(50.0f64, f64::max)
+        .min(90.0);
+    let x_max = (x_max / 10.0).ceil() * 10.0;
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .x_desc("twist angle ω [°]")
+        .y_desc("S/T, spacing over thickness")
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()?;
+    let law = ArctanLaw::PUBLISHED;
+    chart.draw_series(DashedLineSeries::new(
+        (0..=400)
+            .map(|i| i as f64 * x_max / 400.0)
+            .map(|d| (d, law.eval(d.to_radians()))),
+        7,
+        5,
+        BLACK.stroke_width(1),
+    ))?;
+    for p in points {
+        let c = p.set.colour();
+        if let Some(sd) = p.s_over_t_sd {
+            chart.draw_series(std::iter::once(ErrorBar::new_vertical(
+                p.omega_deg,
+                (p.s_over_t - sd).max(0.0),
+                p.s_over_t,
+                p.s_over_t + sd,
+                c.stroke_width(1),
+                6,
+            )))?;
+        }
+        if let Some(sd) = p.omega_sd_deg {
+            chart.draw_series(std::iter::once(ErrorBar::new_horizontal(
+                p.s_over_t,
+                p.omega_deg - sd,
+                p.omega_deg,
+                p.omega_deg + sd,
+                c.stroke_width(1),
+                6,
+            )))?;
+        }
+        let style = if p.stable {
+            c.filled()
+        } else {
+            c.stroke_width(2)
+        };
+        match p.set {
+            Fig8aSet::PaperTable2 => {
+                chart.draw_series(std::iter::once(Cross::new(
+                    (p.omega_deg, p.s_over_t),
+                    5,
+                    c.stroke_width(2),
+                )))?;
+            }
+            Fig8aSet::FirstGeneration => {
+                chart.draw_series(std::iter::once(Circle::new(
+                    (p.omega_deg, p.s_over_t),
+                    5,
+                    style,
+                )))?;
+            }
+            Fig8aSet::LongerSet => {
+                chart.draw_series(std::iter::once(TriangleMarker::new(
+                    (p.omega_deg, p.s_over_t),
+                    7,
+                    style,
+                )))?;
+            }
+        }
+    }
+    // Labels: the id beside each point, moved down until it overlaps no earlier label.
+    let font = ("sans-serif", 11).into_font();
+    let mut boxes: Vec<(i32, i32, i32, i32)> = Vec::new();
+    for p in points {
+        let (px, py) = chart.backend_coord(&(p.omega_deg, p.s_over_t));
+        let text = p.id.replace("Tref", "T");
+        let w = (text.chars().count() as i32) * 6 + 2;
+        let h = 12;
+        let mut y = py - 14;
+        let x = px + 7;
+        for _ in 0..20 {
+            let clash = boxes
+                .iter()
+                .any(|b| x < b.2 && x + w > b.0 && y < b.3 && y + h > b.1);
+            if !clash {
+                break;
+            }
+            y += h;
+        }
+        boxes.push((x, y, x + w, y + h));
+        main.draw(&Text::new(
+            text,
+            (x, y),
+            font.clone().color(&p.set.colour()),
+        ))?;
+    }
+    // Legend, outside the data.
+    let lf = ("sans-serif", 13).into_font();
+    let mut y = 60;
+    side.draw(&Text::new(
+        "Legend",
+        (8, y - 28),
+        ("sans-serif", 14).into_font(),
+    ))?;
+    for set in [
+        Fig8aSet::PaperTable2,
+        Fig8aSet::FirstGeneration,
+        Fig8aSet::LongerSet,
+    ] {
+        if !points.iter().any(|p| p.set == set) {
+            continue;
+        }
+        let c = set.colour();
+        match set {
+            Fig8aSet::PaperTable2 => side.draw(&Cross::new((16, y), 5, c.stroke_width(2)))?,
+            Fig8aSet::FirstGeneration => side.draw(&Circle::new((16, y), 5, c.filled()))?,
+            Fig8aSet::LongerSet => side.draw(&TriangleMarker::new((16, y), 7, c.filled()))?,
+        }
+        let label = set.label();
+        let (a, b) = label.split_once(", ").unwrap_or((label, ""));
+        side.draw(&Text::new(a.to_string(), (30, y - 7), lf.clone()))?;
+        if !b.is_empty() {
+            side.draw(&Text::new(b.to_string(), (30, y + 8), lf.clone()))?;
+        }
+        y += 40;
+    }
+    side.draw(&PathElement::new(
+        vec![(6, y), (26, y)],
+        BLACK.stroke_width(1),
+    ))?;
+    side.draw(&Text::new("Equation 8, published", (30, y - 7), lf.clone()))?;
+    y += 36;
+    if points.iter().any(|p| !p.stable) {
+        side.draw(&Circle::new((16, y), 5, BLACK.stroke_width(2)))?;
+        side.draw(&Text::new("hollow: unstable", (30, y - 7), lf.clone()))?;
+        side.draw(&Text::new("(not in the dataset)", (30, y + 8), lf.clone()))?;
+        y += 40;
+    }
+    for line in [
+        "bars: ±1 sd between",
+        "realizations (one run:",
+        "sd over its fractures)",
+    ] {
+        side.draw(&Text::new(line, (8, y), lf.clone()))?;
+        y += 16;
+    }
+    root.present()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(id: &str, set: Fig8aSet, w: f64, st: f64, stable: bool) -> Fig8aPoint {
+        Fig8aPoint {
+            id: id.into(),
+            set,
+            omega_deg: w,
+            omega_sd_deg: Some(2.0),
+            s_over_t: st,
+            s_over_t_sd: Some(0.4),
+            realizations: 4,
+            stable,
+        }
+    }
+
+    #[test]
+    fn every_point_is_drawn_and_labelled_once() {
+        let t2 = crate::dataset::parse_csv(
+            include_bytes!("../../datasets/dem_donze2021_table2.csv"),
+            "table2",
+        )
+        .unwrap();
+        let mut pts = table2_points(&t2);
+        assert_eq!(pts.len(), 10);
+        pts.push(pt("PSS_Tref", Fig8aSet::FirstGeneration, 34.6, 1.9, true));
+        pts.push(pt("PSS_Tref", Fig8aSet::LongerSet, 36.0, 3.1, false));
+        let svg = fig8a_svg(&pts, "Figure 8-a").unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let texts: Vec<String> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .map(|n| n.text().unwrap_or("").trim().to_string())
+            .collect();
+        // the paper's PSS_Tref and both of ours carry the label
+        assert_eq!(texts.iter().filter(|t| *t == "PSS_T").count(), 3);
+        assert!(texts.iter().any(|t| t == "hollow: unstable"));
+        assert!(texts.iter().any(|t| t == "longer set (mature)"));
+    }
+}
