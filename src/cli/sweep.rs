@@ -231,7 +231,8 @@ pub struct Swept {
 }
 
 /// Run (or measure again) every planned run in the current thread pool. A run already done is
-/// only measured again, unless `force`; with `measure_only` nothing is simulated.
+/// only measured again, unless `force`; with `measure_only` nothing is simulated and runs with
+/// no finished result are left out (named on stderr).
 pub fn sweep(
     runs: &[PlannedRun],
     measure_only: bool,
@@ -254,6 +255,16 @@ pub fn sweep(
             );
         };
         let state = run_state(r)?;
+        if measure_only && state == RunState::Pending {
+            g.info(format!(
+                "[{}/{}] {}: no finished run in {} (left out)",
+                k + 1,
+                runs.len(),
+                r.id,
+                r.out.display()
+            ));
+            continue;
+        }
         let simulate = !measure_only && (force || state != RunState::Done);
         g.info(format!(
             "[{}/{}] {} ({}): {}",

@@ -328,7 +328,7 @@ pub struct LoadedPacking {
 }
 
 /// Bump when the generator's output changes, so that cached packings are not reused.
-const GENERATOR_VERSION: u32 = 1;
+pub const GENERATOR_VERSION: u32 = 1;
 
 /// The packing of a config. A packing file is relative to `base`; a generated one is cached in
 /// `cache` (when given) under the hash of its settings, since large boxes take minutes.

@@ -203,12 +203,16 @@ pub fn config_sha256(config: &Path) -> Result<String> {
     run_sha256(config, None)
 }
 
-/// First 16 hex digits of the SHA-256 of the config file, with the packing seed that overrides
-/// the file's (a realization of a sweep, `riedel sweep --seeds`) appended to the text.
+/// First 16 hex digits of the SHA-256 of the config file, with the packing generator's version
+/// and the packing seed that overrides the file's (a realization of a sweep, `riedel sweep
+/// --seeds`) appended to the text: a run made on another packing has another hash.
 pub fn run_sha256(config: &Path, seed: Option<u64>) -> Result<String> {
     use sha2::Digest;
     let mut text = std::fs::read(config)
         .with_context(|| format!("cannot read config {}", config.display()))?;
+    text.extend_from_slice(
+        format!("\n# packing generator v{}\n", super::GENERATOR_VERSION).as_bytes(),
+    );
     if let Some(s) = seed {
         text.extend_from_slice(format!("\n# riedel sweep: packing seed = {s}\n").as_bytes());
     }
