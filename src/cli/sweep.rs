@@ -216,6 +216,7 @@ pub fn dem_run(run: &PlannedRun, cfg: &SimConfig, s: &ShearBoxSummary) -> DemRun
         n_fractures: m.n_fractures,
         stable: s.measurement.stable,
         wall_s: s.stats.wall_s,
+        longer: None,
     }
 }
 

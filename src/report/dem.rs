@@ -45,6 +45,56 @@ pub struct DemRun {
     pub stable: bool,
     /// Wall time of the stepping [s] (summed over realizations).
     pub wall_s: f64,
+    /// The longer fractures (those that keep growing while the short ones between them arrest)
+    /// at maturity, when the run's tracking found a mature longer set (for a mean over
+    /// realizations: over those that did).
+    pub longer: Option<LongerSet>,
+}
+
+/// ω and S/T of the longer set of fractures at maturity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LongerSet {
+    /// ω [deg] (magnitude).
+    pub omega_deg: f64,
+    /// sd of ω [deg] (over the fractures of one run, or between realizations).
+    pub omega_sd_deg: Option<f64>,
+    /// S/T [-].
+    pub s_over_t: f64,
+    /// sd of S/T [-].
+    pub s_over_t_sd: Option<f64>,
+    /// Longer fractures [-] (a mean over realizations: rounded mean).
+    pub n_fractures: usize,
+    /// Offset at which the set was measured, over T [-].
+    pub offset_over_t: f64,
+    /// Realizations with a mature longer set [-].
+    pub realizations: usize,
+}
+
+fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
+    let n = sets.len();
+    match n {
+        0 => None,
+        1 => Some(sets[0]),
+        _ => {
+            let ms = |f: &dyn Fn(&LongerSet) -> f64| {
+                let m = sets.iter().map(f).sum::<f64>() / n as f64;
+                let v = sets.iter().map(|x| (f(x) - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+                (m, v.sqrt())
+            };
+            let (w, wsd) = ms(&|x| x.omega_deg);
+            let (st, stsd) = ms(&|x| x.s_over_t);
+            Some(LongerSet {
+                omega_deg: w,
+                omega_sd_deg: Some(wsd),
+                s_over_t: st,
+                s_over_t_sd: Some(stsd),
+                n_fractures: (sets.iter().map(|x| x.n_fractures as f64).sum::<f64>() / n as f64)
+                    .round() as usize,
+                offset_over_t: ms(&|x| x.offset_over_t).0,
+                realizations: sets.iter().map(|x| x.realizations).sum(),
+            })
+        }
+    }
 }
 
 /// One row per config id: the mean over its realizations (runs of the same id on other
@@ -118,6 +168,7 @@ pub fn aggregate_realizations(runs: &[DemRun]) -> Vec<DemRun> {
                     .round() as usize,
                 stable: n_stable >= 1 && 2 * n_stable >= n,
                 wall_s: group.iter().map(|r| r.wall_s).sum(),
+                longer: longer_mean(&group.iter().filter_map(|r| r.longer).collect::<Vec<_>>()),
             }
         })
         .collect()
@@ -158,6 +209,20 @@ pub struct ComparisonRow {
     pub realizations: usize,
     /// Of them, stable [-].
     pub stable_realizations: usize,
+    /// The longer set's ω at maturity [deg].
+    pub longer_omega_deg: Option<f64>,
+    /// Its sd [deg].
+    pub longer_omega_sd_deg: Option<f64>,
+    /// The longer set's S/T at maturity [-].
+    pub longer_s_over_t: Option<f64>,
+    /// Its sd [-].
+    pub longer_s_over_t_sd: Option<f64>,
+    /// Longer fractures [-].
+    pub longer_n_fractures: Option<usize>,
+    /// Offset of the longer set's measurement over T [-].
+    pub longer_offset_over_t: Option<f64>,
+    /// Realizations with a mature longer set [-].
+    pub longer_realizations: usize,
     /// The paper's ω (Table 2) [deg].
     pub paper_omega_deg: Option<f64>,
     /// The paper's S/T (Table 2, S over T in T_ref units) [-].
@@ -170,11 +235,21 @@ pub struct ComparisonRow {
     pub wall_s: f64,
 }
 
+/// The Table 2 id of a run id: the id itself, less a resolution suffix `_d<N>` (the configs of
+/// `sims/resolution/`, e.g. `TT_20_d14` → `TT_20`).
+pub fn table2_id(id: &str) -> &str {
+    match id.rsplit_once("_d") {
+        Some((base, n)) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => base,
+        _ => id,
+    }
+}
+
 /// Join runs with the paper's Table 2 by id (runs without a Table 2 row keep empty paper columns).
 pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<ComparisonRow> {
     runs.iter()
         .map(|r| {
-            let p = table2.records.iter().find(|p| p.id == r.id);
+            let id = table2_id(&r.id);
+            let p = table2.records.iter().find(|p| p.id == id);
             let pw = p.map(|p| p.omega.to_degrees());
             let ps = p.map(|p| p.s_over_t);
             ComparisonRow {
@@ -194,6 +269,13 @@ pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<Comparis
                 s_over_t_sd: r.s_over_t_sd,
                 n_fractures: r.n_fractures,
                 stable: r.stable,
+                longer_omega_deg: r.longer.map(|l| l.omega_deg),
+                longer_omega_sd_deg: r.longer.and_then(|l| l.omega_sd_deg),
+                longer_s_over_t: r.longer.map(|l| l.s_over_t),
+                longer_s_over_t_sd: r.longer.and_then(|l| l.s_over_t_sd),
+                longer_n_fractures: r.longer.map(|l| l.n_fractures),
+                longer_offset_over_t: r.longer.map(|l| l.offset_over_t),
+                longer_realizations: r.longer.map_or(0, |l| l.realizations),
                 paper_omega_deg: pw,
                 paper_s_over_t: ps,
                 d_omega_deg: r.omega_deg.zip(pw).map(|(a, b)| a - b),
@@ -259,6 +341,7 @@ mod tests {
             n_fractures: 4,
             stable: true,
             wall_s: 1.0,
+            longer: None,
         }
     }
 
@@ -291,6 +374,42 @@ mod tests {
         // three transtension rows of Table 2 and ours
         assert_eq!(pts.len(), 4);
         assert_eq!(pts.iter().filter(|p| p.source == "riedel DEM").count(), 1);
+    }
+
+    #[test]
+    fn resolution_ids_join_their_table2_run() {
+        assert_eq!(table2_id("TT_20_d14"), "TT_20");
+        assert_eq!(table2_id("PSS_Tref_d20"), "PSS_Tref");
+        assert_eq!(table2_id("PSS_0.66Tref"), "PSS_0.66Tref");
+        assert_eq!(table2_id("x_dev"), "x_dev");
+        assert_eq!(table2_id("x_d"), "x_d");
+    }
+
+    #[test]
+    fn longer_sets_average_between_realizations() {
+        let l = |w: f64, st: f64| LongerSet {
+            omega_deg: w,
+            omega_sd_deg: Some(1.0),
+            s_over_t: st,
+            s_over_t_sd: Some(0.1),
+            n_fractures: 3,
+            offset_over_t: 0.012,
+            realizations: 1,
+        };
+        let mut a = run("PSS_Tref", Mode::Pss, 0.0, Some(30.0), Some(2.0));
+        let mut b = a.clone();
+        let c = a.clone();
+        a.longer = Some(l(38.0, 3.0));
+        b.longer = Some(l(40.0, 4.0));
+        let m = aggregate_realizations(&[a, b, c]);
+        let lm = m[0].longer.unwrap();
+        assert_eq!(
+            lm.realizations, 2,
+            "the run without a mature set is left out"
+        );
+        assert!((lm.omega_deg - 39.0).abs() < 1e-12);
+        assert!((lm.omega_sd_deg.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert!((lm.s_over_t - 3.5).abs() < 1e-12);
     }
 
     #[test]
