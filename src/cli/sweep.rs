@@ -18,9 +18,12 @@ use super::sim::shear_box::ShearBoxSummary;
 use super::sim::{self, ExperimentConfig, Outcome, SimConfig};
 use crate::dataset::{EchelonSet, Material, Method, Record};
 use crate::io::write_string_atomic;
-use crate::report::dem::{DemRun, aggregate_realizations, compare_with_table2, fig7_points};
+use crate::report::dem::{
+    DemRun, aggregate_realizations, compare_with_table2, fig7_points, table2_id,
+};
 use crate::report::fig7::{DEFAULT_POISSON, fig7_svg};
 use crate::report::fig8a::{Fig8aPoint, Fig8aSet, fig8a_svg, table2_points};
+use crate::report::resolution::resolution_svg;
 
 /// Arguments of `riedel sweep`.
 #[derive(Debug, Args)]
@@ -422,6 +425,31 @@ pub fn write_sweep_outputs(
         write_string_atomic(
             &reports.join("realizations.csv"),
             &String::from_utf8(sim::csv_bytes(compare_with_table2(&runs, &table2).iter())?)?,
+        )?;
+    }
+    // Configurations seen at several resolutions: resolution.csv and resolution.svg.
+    let mut by_res: Vec<&DemRun> = means.iter().collect();
+    by_res.sort_by(|a, b| {
+        table2_id(&a.id)
+            .cmp(table2_id(&b.id))
+            .then(a.diameters_across_t.total_cmp(&b.diameters_across_t))
+    });
+    let several = by_res.windows(2).any(|w| {
+        table2_id(&w[0].id) == table2_id(&w[1].id)
+            && w[0].diameters_across_t != w[1].diameters_across_t
+    });
+    if several {
+        let rows: Vec<DemRun> = by_res.into_iter().cloned().collect();
+        write_string_atomic(
+            &reports.join("resolution.csv"),
+            &String::from_utf8(sim::csv_bytes(compare_with_table2(&rows, &table2).iter())?)?,
+        )?;
+        write_string_atomic(
+            &reports.join("resolution.svg"),
+            &resolution_svg(
+                &rows,
+                "ω and S/T against resolution (mean over realizations, ±1 sd)",
+            )?,
         )?;
     }
     if let Some(path) = dataset {

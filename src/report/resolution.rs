@@ -1,0 +1,238 @@
+//! `resolution.svg`: ω and S/T against the resolution (mean particle diameters across T), for
+//! the first generation and the longer set, each a mean over realizations with its sd.
+
+use plotters::prelude::*;
+
+use super::PlotError;
+use super::dem::{DemRun, table2_id};
+
+const FIG: &str = "resolution.svg";
+
+/// Render the figure from per-config means (ids `X` and `X_d<N>` are the same configuration at
+/// other resolutions).
+pub fn resolution_svg(means: &[DemRun], title: &str) -> Result<String, PlotError> {
+    let mut buf = String::new();
+    draw(&mut buf, means, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(buf)
+}
+
+/// One plotted value: resolution, mean, sd, whether it is the longer set.
+type Pt = (f64, f64, Option<f64>, bool);
+
+fn series(means: &[DemRun], base: &str, omega: bool) -> Vec<Pt> {
+    let mut v: Vec<Pt> = Vec::new();
+    for m in means.iter().filter(|m| table2_id(&m.id) == base) {
+        let d = m.diameters_across_t;
+        let first = if omega {
+            m.omega_deg.map(|w| (w, m.omega_sd_deg))
+        } else {
+            m.s_over_t.map(|s| (s, m.s_over_t_sd))
+        };
+        if let Some((y, sd)) = first {
+            v.push((d, y, sd, false));
+        }
+        if let Some(l) = m.longer {
+            let (y, sd) = if omega {
+                (l.omega_deg, l.omega_sd_deg)
+            } else {
+                (l.s_over_t, l.s_over_t_sd)
+            };
+            v.push((d, y, sd, true));
+        }
+    }
+    v
+}
+
+fn draw<'a>(
+    buf: &'a mut String,
+    means: &[DemRun],
+    title: &str,
+) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (980, 460)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (top, body) = root.split_vertically(34);
+    top.draw(&Text::new(
+        title.to_string(),
+        (12, 8),
+        ("sans-serif", 16).into_font(),
+    ))?;
+    let (plots, legend) = body.split_horizontally(800);
+    let panels = plots.split_evenly((1, 2));
+    let mut bases: Vec<&str> = means.iter().map(|m| table2_id(&m.id)).collect();
+    bases.dedup();
+    bases.sort();
+    bases.dedup();
+    let palette = [
+        RGBColor(0, 0, 0),
+        RGBColor(0, 110, 200),
+        RGBColor(200, 90, 0),
+        RGBColor(0, 140, 70),
+    ];
+    let d_max = means
+        .iter()
+        .map(|m| m.diameters_across_t)
+        .fold(10.0f64, f64::max);
+    for (k, panel) in panels.iter().enumerate() {
+        let omega = k == 0;
+        let all: Vec<Pt> = bases.iter().flat_map(|b| series(means, b, omega)).collect();
+        let y_hi = all
+            .iter()
+            .map(|p| p.1 + p.2.unwrap_or(0.0))
+            .fold(if omega { 50.0 } else { 4.0 }, f64::max);
+        let y_hi = if omega {
+            (y_hi / 10.0).ceil() * 10.0
+        } else {
+            y_hi.ceil()
+        };
+        let mut chart = ChartBuilder::on(panel)
+            .margin(12)
+            .x_label_area_size(42)
+            .y_label_area_size(52)
+            .build_cartesian_2d(5f64..(d_max + 5.0), 0f64..y_hi)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_desc("mean particle diameters across T")
+            .y_desc(if omega {
+                "twist angle ω [°]"
+            } else {
+                "S/T, spacing over thickness"
+            })
+            .axis_desc_style(("sans-serif", 14))
+            .label_style(("sans-serif", 12))
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .draw()?;
+        for (bi, b) in bases.iter().enumerate() {
+            let c = palette[bi % palette.len()];
+            for longer in [false, true] {
+                let mut pts: Vec<Pt> = series(means, b, omega)
+                    .into_iter()
+                    .filter(|p| p.3 == longer)
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // the longer set sits slightly right of the first generation
+                let dx = if longer { 0.4 } else { -0.4 };
+                let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0 + dx, p.1)).collect();
+                let style = if longer {
+                    c.stroke_width(2)
+                } else {
+                    c.mix(0.7).stroke_width(1)
+                };
+                chart.draw_series(LineSeries::new(line, style))?;
+                for p in &pts {
+                    if let Some(sd) = p.2 {
+                        chart.draw_series(std::iter::once(ErrorBar::new_vertical(
+                            p.0 + dx,
+                            (p.1 - sd).max(0.0),
+                            p.1,
+                            p.1 + sd,
+                            c.stroke_width(1),
+                            6,
+                        )))?;
+                    }
+                    if longer {
+                        chart.draw_series(std::iter::once(TriangleMarker::new(
+                            (p.0 + dx, p.1),
+                            6,
+                            c.filled(),
+                        )))?;
+                    } else {
+                        chart.draw_series(std::iter::once(Circle::new(
+                            (p.0 + dx, p.1),
+                            4,
+                            c.filled(),
+                        )))?;
+                    }
+                }
+            }
+        }
+    }
+    let lf = ("sans-serif", 13).into_font();
+    let mut y = 30;
+    for (bi, b) in bases.iter().enumerate() {
+        let c = palette[bi % palette.len()];
+        legend.draw(&Rectangle::new([(6, y - 5), (22, y + 5)], c.filled()))?;
+        legend.draw(&Text::new(b.to_string(), (28, y - 7), lf.clone()))?;
+        y += 24;
+    }
+    y += 10;
+    legend.draw(&Circle::new((14, y), 4, BLACK.filled()))?;
+    legend.draw(&Text::new("first generation", (28, y - 7), lf.clone()))?;
+    y += 24;
+    legend.draw(&TriangleMarker::new((14, y), 6, BLACK.filled()))?;
+    legend.draw(&Text::new("longer set", (28, y - 7), lf.clone()))?;
+    y += 30;
+    for line in ["bars: ±1 sd between", "realizations"] {
+        legend.draw(&Text::new(line, (6, y), lf.clone()))?;
+        y += 16;
+    }
+    root.present()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::Mode;
+    use crate::report::dem::LongerSet;
+
+    fn mean(id: &str, d: f64, w: f64, longer: Option<f64>) -> DemRun {
+        DemRun {
+            id: id.into(),
+            seed: None,
+            realizations: 2,
+            stable_realizations: 2,
+            mode: Mode::Pss,
+            theta_deg: 0.0,
+            thickness_k: Some(1.0),
+            thickness_m: 100.0,
+            diameters_across_t: d,
+            particles: 1000,
+            offset_over_t: 0.005,
+            omega_deg: Some(w),
+            omega_sd_deg: Some(1.0),
+            s_over_t: Some(1.8),
+            s_over_t_sd: Some(0.3),
+            n_fractures: 6,
+            stable: true,
+            wall_s: 1.0,
+            longer: longer.map(|st| LongerSet {
+                omega_deg: w + 3.0,
+                omega_sd_deg: Some(1.0),
+                s_over_t: st,
+                s_over_t_sd: Some(0.2),
+                n_fractures: 3,
+                offset_over_t: 0.012,
+                realizations: 2,
+            }),
+        }
+    }
+
+    #[test]
+    fn series_group_resolutions_of_one_configuration() {
+        let means = [
+            mean("PSS_Tref", 10.0, 34.0, Some(3.4)),
+            mean("PSS_Tref_d14", 14.0, 32.0, None),
+            mean("TT_20", 10.0, 29.0, Some(2.5)),
+        ];
+        let s = series(&means, "PSS_Tref", true);
+        assert_eq!(s.len(), 3, "two first-generation points, one longer");
+        assert_eq!(s.iter().filter(|p| p.3).count(), 1);
+        assert_eq!(
+            s.iter().filter(|p| !p.3).map(|p| p.0).collect::<Vec<_>>(),
+            [10.0, 14.0]
+        );
+        let svg = resolution_svg(&means, "resolution").unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let texts: Vec<String> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .map(|n| n.text().unwrap_or("").trim().to_string())
+            .collect();
+        for t in ["PSS_Tref", "TT_20", "longer set", "first generation"] {
+            assert!(texts.iter().any(|x| x == t), "{t} missing");
+        }
+    }
+}
