@@ -9,6 +9,7 @@ pub mod data;
 pub mod fit;
 pub mod invert;
 pub mod measure;
+pub mod pack;
 pub mod report;
 pub mod sim;
 pub mod sweep;
@@ -37,6 +38,8 @@ enum Command {
     Invert(invert::InvertArgs),
     /// Run a DEM experiment described by a TOML file.
     Sim(sim::SimArgs),
+    /// Write the packing that a DEM config would use (CSV), with the generator's report.
+    Pack(pack::PackArgs),
     /// Measure ω and S again on a shear-box run, or on a Yade crack file.
     Measure(measure::MeasureArgs),
     /// Run several shear-box configs; compare with the paper's Table 2; Figure 7.
@@ -82,6 +85,7 @@ pub fn main() -> ExitCode {
         Command::Thickness(a) => thickness::run(a, g),
         Command::Invert(a) => invert::run(a, g),
         Command::Sim(a) => sim::run(a, g),
+        Command::Pack(a) => pack::run(a, g),
         Command::Measure(a) => measure::run(a, g),
         Command::Sweep(a) => sweep::run(a, g),
     };

@@ -39,6 +39,7 @@ pub mod math;
 pub mod measure;
 pub mod order;
 pub mod packing;
+pub mod packing_v1;
 pub mod params;
 pub mod particles;
 pub mod setup;

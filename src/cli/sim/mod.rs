@@ -306,12 +306,25 @@ pub struct LoadedPacking {
     pub generated: Option<GenerateReport>,
 }
 
-/// Bump when the generator's output changes, so that cached packings are not reused.
-const GENERATOR_VERSION: u32 = 1;
-
 /// The packing of a config. A packing file is relative to `base`; a generated one is cached in
-/// `cache` (when given) under the hash of its settings, since large boxes take minutes.
+/// `cache` (when given) under the hash of its settings and of
+/// [`packing::GENERATOR_VERSION`], so that a new generator never reuses an old packing.
 pub fn load_packing(cfg: &SimConfig, base: &Path, cache: Option<&Path>) -> Result<LoadedPacking> {
+    load_packing_with(cfg, base, cache, &packing::Schedule::default(), &mut |_| {})
+}
+
+/// [`load_packing`] with the generator's schedule (the cache is used only with the default
+/// one), calling `progress` at the end of each stage of the generator when the packing is
+/// generated (not when it is read from a file or from the cache).
+pub fn load_packing_with(
+    cfg: &SimConfig,
+    base: &Path,
+    cache: Option<&Path>,
+    schedule: &packing::Schedule,
+    progress: &mut dyn FnMut(&packing::StageProgress),
+) -> Result<LoadedPacking> {
+    let cache = cache.filter(|_| *schedule == packing::Schedule::default());
+    use packing::GENERATOR_VERSION;
     let pk = &cfg.packing;
     if let Some(f) = &pk.file {
         let path = if f.is_absolute() {
@@ -340,10 +353,10 @@ pub fn load_packing(cfg: &SimConfig, base: &Path, cache: Option<&Path>) -> Resul
             ),
         )
     };
-    let make = || -> Result<(Packing, GenerateReport), DemError> {
+    let mut make = || -> Result<(Packing, GenerateReport), DemError> {
         match (&pk.generate, &pk.shear_box) {
-            (Some(g), _) => packing::generate(g),
-            (_, Some(b)) => b.generate(),
+            (Some(g), _) => packing::generate_with(g, schedule, &mut *progress),
+            (_, Some(b)) => b.generate_with(schedule, &mut *progress),
             _ => unreachable!("validated"),
         }
     };

@@ -695,8 +695,18 @@ impl BoxPackingSpec {
 
     /// Generate the packing and centre it on x = 0, y = 0 (base at z = 0).
     pub fn generate(&self) -> Result<(Packing, GenerateReport), DemError> {
+        self.generate_with(&packing::Schedule::default(), |_| {})
+    }
+
+    /// [`Self::generate`] with a schedule and a progress callback (see
+    /// [`packing::generate_with`]).
+    pub fn generate_with(
+        &self,
+        schedule: &packing::Schedule,
+        progress: impl FnMut(&packing::StageProgress),
+    ) -> Result<(Packing, GenerateReport), DemError> {
         let spec = self.generate_spec()?;
-        let (mut pk, rep) = packing::generate(&spec)?;
+        let (mut pk, rep) = packing::generate_with(&spec, schedule, progress)?;
         let (dx, dy) = (0.5 * spec.box_m[0], 0.5 * spec.box_m[1]);
         for p in &mut pk.pos {
             p[0] -= dx;
