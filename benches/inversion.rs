@@ -31,6 +31,8 @@ fn bench_band(c: &mut Criterion) {
         label: "bench".into(),
         point: p,
         ensemble,
+        omega_range_deg: None,
+        at_edge: false,
     };
 
     let mut g = c.benchmark_group("band_mode_catalogue");

@@ -272,10 +272,12 @@ fn fit_with_ensemble(n: usize, converged: bool) -> FitResult {
         r2: 0.9,
         n_points: 40,
         converged: true,
+        at_edge: false,
         iterations: 12,
         termination: "converged".into(),
         weighted: false,
         datasets: vec!["test".into()],
+        omega_range_deg: None,
         warnings: vec![],
         bootstrap: Some(Bootstrap {
             replicates: n,
@@ -379,6 +381,8 @@ fn a_law_with_no_positive_thickness_is_an_error_not_a_negative_value() {
             ..ArctanLaw::PUBLISHED
         },
         ensemble: vec![],
+        omega_range_deg: None,
+        at_edge: false,
     };
     let err =
         invert_catalogue(&Catalogue::paper(), &law, &BandOptions::new(10, 1).unwrap()).unwrap_err();
@@ -811,6 +815,8 @@ fn invert_each_keeps_the_systems_a_bad_law_can_invert() {
         label: "bad".into(),
         point: bad,
         ensemble: vec![],
+        omega_range_deg: None,
+        at_edge: false,
     };
     let cat = Catalogue::paper();
     let opts = BandOptions::new(2000, 1).unwrap();

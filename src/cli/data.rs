@@ -5,19 +5,22 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-use crate::dataset::{DigitizerSidecar, EchelonSet, parse_csv, parse_digitizer};
+use crate::dataset::{
+    DigitizerSidecar, EchelonSet, TABLE2_NAME, parse_csv, parse_digitizer, table2,
+};
 
-/// The shipped DEM table (the paper's Table 2).
+/// The shipped DEM table (the paper's Table 2) as a file of the repository; the same table is
+/// built into the binary as `table2` ([`crate::dataset::TABLE2_CSV`]).
 pub const TABLE2: &str = "datasets/dem_donze2021_table2.csv";
 /// Points the embedded DEM adds, when present.
 pub const GENERATED: &str = "datasets/dem_generated.csv";
 /// Folder of user-digitised laboratory points (one `*.toml` sidecar per export).
 pub const DIGITISED_DIR: &str = "datasets/digitised";
 
-/// The default dataset list under `root`: Table 2, the DEM-generated points when present, and every
-/// digitiser sidecar in `datasets/digitised/`.
+/// The default dataset list under `root`: Table 2 (built in, named `table2`), the DEM-generated
+/// points when present, and every digitiser sidecar in `datasets/digitised/`.
 pub fn default_datasets(root: &Path) -> Result<Vec<PathBuf>> {
-    let mut v = vec![root.join(TABLE2)];
+    let mut v = vec![PathBuf::from(TABLE2_NAME)];
     let g = root.join(GENERATED);
     if g.exists() {
         v.push(g);
@@ -35,9 +38,13 @@ pub fn default_datasets(root: &Path) -> Result<Vec<PathBuf>> {
     Ok(v)
 }
 
-/// Load one dataset file: a `.toml` is a WebPlotDigitizer sidecar naming its CSV, anything else a
-/// tidy CSV.
+/// Load one dataset file: `table2` is the paper's Table 2 built into the binary (a file of that
+/// name is read as `./table2`), a `.toml` is a WebPlotDigitizer sidecar naming its CSV, anything
+/// else a tidy CSV.
 pub fn load_one(path: &Path) -> Result<EchelonSet> {
+    if path.as_os_str() == TABLE2_NAME {
+        return Ok(table2());
+    }
     let name = path.display().to_string();
     if path.extension().is_some_and(|x| x == "toml") {
         let text = fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;

@@ -18,8 +18,9 @@ use crate::report::{fig8::fig8_svg, tables::bootstrap_csv};
 /// Arguments of `riedel fit`.
 #[derive(Debug, Args, Clone)]
 pub struct FitArgs {
-    /// Dataset files (tidy CSV, or a WebPlotDigitizer `.toml` sidecar); repeatable.
-    /// Default: datasets/dem_donze2021_table2.csv, datasets/dem_generated.csv if present, datasets/digitised/*.toml.
+    /// Dataset files (tidy CSV, or a WebPlotDigitizer `.toml` sidecar), or `table2` for the paper's
+    /// Table 2 built into the binary; repeatable.
+    /// Default: table2, datasets/dem_generated.csv if present, datasets/digitised/*.toml.
     #[arg(long = "data", value_name = "FILE")]
     pub data: Vec<PathBuf>,
     /// Free parameters, comma-separated; the others stay at their start (published) values.

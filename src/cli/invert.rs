@@ -6,7 +6,10 @@
 //! riedel invert --catalogue my_faults.csv --estimates my_estimates.csv --out-dir out
 //! ```
 //! Writes `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` under
-//! `--out-dir` (default `reports`), and prints a summary table.
+//! `--out-dir` (default `reports`), and prints a summary table. With `--fit`, a system whose ω
+//! lies outside the ω range of the fit's data, or any system when the fit is at the edge, gets a
+//! `warning: system `id`: …` line on stderr, a `warnings` cell in `thickness.csv` and a `!` in
+//! the figure (warn, not refuse: see docs/fit.md).
 
 use std::fs;
 use std::io::Write;
@@ -150,6 +153,13 @@ pub fn run(args: InvertArgs, g: Global) -> Result<()> {
     for r in &results {
         if let Some(x) = r.reproduction.as_ref().filter(|x| !x.reproduced()) {
             writeln!(out, "not reproduced: {}: {}", r.system.id, x.discrepancy())?;
+        }
+    }
+    // Warnings go to stderr even with --quiet; they are also in thickness.csv (`warnings`) and
+    // marked with `!` in the band figure.
+    for r in &results {
+        for w in &r.warnings {
+            eprintln!("warning: system `{}`: {w}", r.system.id);
         }
     }
     for p in paths {

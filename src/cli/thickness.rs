@@ -8,6 +8,10 @@
 //! The interval is the extremes of T over the end points (the paper's arithmetic). Quantiles
 //! (S and ω uniform on their ranges, one bootstrap replicate per sample) are added when the fit
 //! has a bootstrap, or when `--samples` is given.
+//!
+//! With a fit law, `warning: …` lines on stderr (and `warnings` in the JSON) say when ω lies
+//! outside the ω range of the fit's data, or when the fit is at the edge (a step); the thickness
+//! is still computed (warn, not refuse: see docs/fit.md).
 
 use std::fs;
 use std::path::Path;
@@ -150,6 +154,9 @@ pub struct ThicknessOutput {
     /// Seed, when quantiles are computed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// Warnings about the law on this ω range (outside the fit's data, a fit at the edge); also
+    /// printed on stderr as `warning: …`. Empty for the published law.
+    pub warnings: Vec<String>,
 }
 
 /// Compute what `riedel thickness` prints (no I/O besides reading the fit).
@@ -187,6 +194,7 @@ pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
         n_samples: None,
         n_rejected: None,
         seed: None,
+        warnings: law.warnings(wr.0, wr.1),
     };
     if let Some(n) = n {
         let opts = BandOptions::new(n, args.seed)?;
@@ -217,6 +225,10 @@ fn fmt_len(v: f64) -> String {
 /// Run `riedel thickness`.
 pub fn run(args: ThicknessArgs, _g: Global) -> Result<()> {
     let out = compute(&args)?;
+    // Warnings go to stderr even with --quiet: they qualify the number printed.
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
     let mut stdout = std::io::stdout().lock();
     use std::io::Write;
     if args.json {

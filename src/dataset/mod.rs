@@ -28,6 +28,22 @@ mod load;
 pub use digitizer::{DigitizerAxes, DigitizerSeries, DigitizerSidecar, parse_digitizer};
 pub use load::{parse_csv, records_to_csv};
 
+/// The paper's Table 2 (`datasets/dem_donze2021_table2.csv`), built into the binary so that a fit
+/// works from any directory.
+pub const TABLE2_CSV: &str = include_str!("../../datasets/dem_donze2021_table2.csv");
+
+/// Name that selects the built-in [`TABLE2_CSV`] wherever a dataset file is expected
+/// (`riedel fit --data table2`).
+pub const TABLE2_NAME: &str = "table2";
+
+/// Origin of the built-in Table 2 in a fit's `datasets` list.
+pub const TABLE2_ORIGIN: &str = "table2, built in: datasets/dem_donze2021_table2.csv";
+
+/// The paper's Table 2 as an [`EchelonSet`] with origin [`TABLE2_ORIGIN`].
+pub fn table2() -> EchelonSet {
+    parse_csv(TABLE2_CSV.as_bytes(), TABLE2_ORIGIN).expect("the built-in Table 2 parses")
+}
+
 use serde::{Deserialize, Serialize};
 
 /// Material of the experiment that produced a point.

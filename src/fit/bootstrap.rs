@@ -63,6 +63,14 @@ pub fn quantile_sorted(v: &[f64], q: f64) -> f64 {
     v[lo] + (h - lo as f64) * (v[hi] - v[lo])
 }
 
+/// The point indices case resampling draws for replicate `index` of a bootstrap seeded `seed` on
+/// `n` points: the replicate's first `n` draws from `rng::stream(seed, index)`. For comparisons
+/// with other solvers on the same resamples (benches/fit_scipy.py).
+pub fn case_indices(seed: u64, index: usize, n: usize) -> Vec<usize> {
+    let mut r = rng::stream(seed, index as u64);
+    (0..n).map(|_| r.random_range(0..n)).collect()
+}
+
 /// Run the bootstrap of `main` (the fit of `set` with `opts`). `on_done` is called after each
 /// replicate (for a progress bar); it must be cheap and thread-safe.
 pub fn bootstrap(
@@ -119,7 +127,7 @@ pub fn bootstrap(
                 index,
                 params: s.params,
                 converged: s.converged && s.params.is_finite(),
-                at_edge: at_edge(&s.params, opts),
+                at_edge: s.ran_off || at_edge(&s.params, opts),
                 rss: Some(s.rss).filter(|v| v.is_finite()),
                 iterations: s.iterations,
             },

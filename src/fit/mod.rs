@@ -1,5 +1,5 @@
-//! Refit of Equation 8 by nonlinear least squares (argmin's Gauss–Newton with a backtracking
-//! line search and the analytic Jacobian), and its seeded parallel bootstrap.
+//! Refit of Equation 8 by nonlinear least squares (Levenberg–Marquardt as an argmin solver, on
+//! fixed-size types, with the analytic Jacobian; see [`lm`]), and its seeded parallel bootstrap.
 //!
 //! # Method
 //! ```text
@@ -9,23 +9,24 @@
 //! stderr = √diag(σ²·(JᵀWJ)⁻¹),  σ² = RSS/(n − k)
 //! ```
 //! Plain Gauss–Newton (step 1) fails on this law with a singular normal matrix as soon as the
-//! arctan steepens; the line search keeps every step a descent. Bounds are enforced by a smooth
-//! tanh transform of the bounded parameters.
+//! arctan steepens; the Levenberg–Marquardt damping keeps every step a descent and the damped
+//! matrix positive definite. Bounds are enforced by a smooth tanh transform of the bounded
+//! parameters. The long explanation (stopping rule, speed, comparison with scipy) is in
+//! `docs/fit.md`.
 
 mod bootstrap;
+pub mod lm;
 mod problem;
 mod result;
 
 pub use bootstrap::{
-    BootstrapOptions, bootstrap, bootstrap_warnings, omega_grid_deg, quantile_sorted,
+    BootstrapOptions, bootstrap, bootstrap_warnings, case_indices, omega_grid_deg, quantile_sorted,
 };
+pub use lm::LevenbergMarquardt;
 pub use problem::{LawProblem, Parametrisation};
 pub use result::{BandPoint, Bootstrap, FitResult, PerParam, Replicate, Resampling};
 
 use argmin::core::{Executor, State, TerminationReason, TerminationStatus};
-use argmin::solver::gaussnewton::GaussNewtonLS;
-use argmin::solver::linesearch::BacktrackingLineSearch;
-use argmin::solver::linesearch::condition::ArmijoCondition;
 
 use crate::dataset::EchelonSet;
 use crate::law::{ArctanLaw, PARAM_NAMES};
@@ -91,7 +92,8 @@ pub struct FitOptions {
     pub weighted: bool,
     /// Iteration cap.
     pub max_iters: u64,
-    /// Convergence tolerance on the change of ‖r‖ between iterations [1].
+    /// Relative tolerance of the solver's stopping tests (MINPACK's ftol = xtol = gtol; see
+    /// [`lm`]) [1].
     pub tol: f64,
 }
 
@@ -146,15 +148,21 @@ pub struct Solution {
     pub params: ArctanLaw,
     /// Weighted residual sum of squares [1].
     pub rss: f64,
-    /// Whether the convergence criterion was met.
+    /// Whether the convergence criterion was met (or the run stopped at the edge).
     pub converged: bool,
-    /// Iterations.
+    /// Whether the run stopped because |b| or |c| passed [`EDGE_B`].
+    pub ran_off: bool,
+    /// Iterations (accepted steps).
     pub iterations: u64,
     /// Termination reason, in words.
     pub termination: &'static str,
 }
 
 /// Fit the law to points (`omega` [rad], `y` = S/T) with optional √weights, starting from `start`.
+///
+/// Levenberg–Marquardt ([`LevenbergMarquardt`], argmin's executor) on the free parameters. A run
+/// whose |b| or |c| passes [`EDGE_B`] stops there: the arctan has become a step and the cost only
+/// decreases towards its infimum at b → ∞; the solution is reported converged and [`Solution::ran_off`].
 pub fn solve(
     omega: &[f64],
     y: &[f64],
@@ -182,14 +190,10 @@ pub fn solve(
         param,
     };
     let q0 = param.to_internal(start.to_array());
-    let ls =
-        BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid Armijo constant"))
-            .rho(0.5)
-            .expect("valid contraction factor");
-    let solver = GaussNewtonLS::new(ls)
-        .with_tolerance(opts.tol)
+    let solver = LevenbergMarquardt::new()
+        .with_tolerances(opts.tol, opts.tol, opts.tol)
         .map_err(|e| FitError::Solver(e.to_string()))?;
-    let res = Executor::new(problem.clone(), solver)
+    let res = Executor::new(problem, solver)
         .configure(|s| s.param(q0).max_iters(opts.max_iters))
         .ctrlc(false)
         .timer(false)
@@ -200,20 +204,25 @@ pub fn solve(
         .get_best_param()
         .ok_or_else(|| FitError::Solver("no parameter returned".into()))?;
     let (p, _) = param.to_params(q);
-    let r = problem.residuals(p);
-    let rss = r.norm_squared();
-    let (converged, termination) = match state.get_termination_status() {
-        TerminationStatus::Terminated(TerminationReason::SolverConverged) => (true, "converged"),
-        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => {
-            (false, "maximum iterations reached")
+    let rss = state.get_best_cost();
+    let (converged, ran_off, termination) = match state.get_termination_status() {
+        TerminationStatus::Terminated(TerminationReason::SolverConverged) => {
+            (true, false, "converged")
         }
-        TerminationStatus::Terminated(_) => (false, "terminated"),
-        TerminationStatus::NotTerminated => (false, "not terminated"),
+        TerminationStatus::Terminated(TerminationReason::SolverExit(s)) if s == lm::RAN_OFF => {
+            (true, true, lm::RAN_OFF)
+        }
+        TerminationStatus::Terminated(TerminationReason::MaxItersReached) => {
+            (false, false, "maximum iterations reached")
+        }
+        TerminationStatus::Terminated(_) => (false, false, "terminated"),
+        TerminationStatus::NotTerminated => (false, false, "not terminated"),
     };
     Ok(Solution {
         params: ArctanLaw::from_array(p),
         rss,
         converged: converged && rss.is_finite(),
+        ran_off,
         iterations: state.get_iter(),
         termination,
     })
@@ -232,6 +241,15 @@ pub fn at_edge(p: &ArctanLaw, opts: &FitOptions) -> bool {
             v[k] - lo < tol || hi - v[k] < tol
         })
     })
+}
+
+/// The smallest and largest ω of a data set (`omega` [rad]) [deg], rounded to 10⁻⁹° (so that
+/// 24° read as radians comes back as 24, not 24.000000000000004); `None` when it is empty.
+pub fn omega_range_deg(omega: &[f64]) -> Option<[f64; 2]> {
+    let lo = omega.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = omega.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let deg = |w: f64| (w.to_degrees() * 1e9).round() / 1e9;
+    (lo <= hi).then(|| [deg(lo), deg(hi)])
 }
 
 /// √weights of a dataset for a weighted fit (effective variance with the slope of `law`).
@@ -282,14 +300,22 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
         sqrt_w: &sqrt_w,
         param: opts.parametrisation(sol.params),
     };
-    let j = problem.jacobian_params(sol.params.to_array());
+    // Covariance in the parameters themselves (no bound transform): the free block of JᵀJ.
+    let mut jtj = problem.normal_equations(sol.params.to_array()).jtj;
+    for kk in (0..4).filter(|&kk| !opts.free[kk]) {
+        for c in 0..4 {
+            jtj[(kk, c)] = 0.0;
+            jtj[(c, kk)] = 0.0;
+        }
+        jtj[(kk, kk)] = 1.0;
+    }
     let dof = n.saturating_sub(k);
     let mut se = [None; 4];
     if dof > 0 {
         let sigma2 = sol.rss / dof as f64;
-        if let Some(inv) = (j.transpose() * &j).try_inverse() {
-            for (c, kk) in problem.param.free_indices().into_iter().enumerate() {
-                let v = sigma2 * inv[(c, c)];
+        if let Some(inv) = jtj.try_inverse() {
+            for kk in (0..4).filter(|&kk| opts.free[kk]) {
+                let v = sigma2 * inv[(kk, kk)];
                 se[kk] = (v.is_finite() && v >= 0.0).then(|| v.sqrt());
             }
         }
@@ -306,7 +332,8 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
     if !sol.converged {
         warnings.push(format!("the solver did not converge ({})", sol.termination));
     }
-    if at_edge(&law, opts) {
+    let edge = sol.ran_off || at_edge(&law, opts);
+    if edge {
         warnings.push(format!(
             "the best fit lies at the edge (b = {:.4e}, c = {:.4e}): the arctan has become a step and the data do not constrain its width",
             law.b, law.c
@@ -326,10 +353,12 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
         r2: 1.0 - rss_plain / tss,
         n_points: n,
         converged: sol.converged,
+        at_edge: edge,
         iterations: sol.iterations,
         termination: sol.termination.to_string(),
         weighted: opts.weighted,
         datasets: set.origins.clone(),
+        omega_range_deg: omega_range_deg(&omega),
         warnings,
         bootstrap: None,
     })
@@ -365,6 +394,50 @@ mod tests {
             "{p:?}"
         );
         assert!(f.stderr.a.is_some());
+    }
+
+    #[test]
+    fn table2_matches_scipy_to_1e6() {
+        // scipy 1.17 least_squares(method="lm", ftol=xtol=gtol=1e-15) from the published start
+        // (benches/fit_scipy.py prints it): RSS 0.6320039753329425 at
+        // (0.49092569, 9.59481052, 4.80194169, 2.2602683).
+        let scipy = [0.49092569, 9.59481052, 4.80194169, 2.2602683];
+        let f = fit_set(&table2(), &FitOptions::default()).unwrap();
+        eprintln!(
+            "{:?} rss {:.16} iterations {}",
+            f.params, f.rss, f.iterations
+        );
+        assert!((f.rss - 0.6320039753329425).abs() < 1e-12, "rss {}", f.rss);
+        for (p, s) in f.params.to_array().iter().zip(scipy) {
+            assert!((p - s).abs() < 1e-6 * s.abs().max(1.0), "{:?}", f.params);
+        }
+        assert!(!f.at_edge);
+        assert_eq!(f.omega_range_deg, Some([24.0, 43.0]));
+    }
+
+    #[test]
+    fn a_step_runs_off_to_the_edge_and_stops_there() {
+        // S/T jumps from 1 to 3 between 25° and 35°: the cost decreases all the way to b → ∞.
+        let omega: Vec<f64> = [10.0f64, 15.0, 20.0, 25.0, 35.0, 40.0, 45.0, 50.0]
+            .iter()
+            .map(|d| d.to_radians())
+            .collect();
+        let y = [1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0];
+        let s = solve(
+            &omega,
+            &y,
+            &[],
+            &FitOptions::default(),
+            ArctanLaw::PUBLISHED,
+        )
+        .unwrap();
+        eprintln!("{s:?}");
+        assert!(s.ran_off && s.converged, "{s:?}");
+        assert_eq!(s.termination, lm::RAN_OFF);
+        let m = s.params.b.abs().max(s.params.c.abs());
+        assert!(m > EDGE_B && m < 100.0 * EDGE_B, "{s:?}");
+        assert!(s.iterations < 100, "{s:?}");
+        assert!(at_edge(&s.params, &FitOptions::default()));
     }
 
     #[test]

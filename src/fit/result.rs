@@ -54,8 +54,8 @@ pub struct Replicate {
     pub params: ArctanLaw,
     /// Whether the solver met its convergence criterion.
     pub converged: bool,
-    /// Whether a parameter ran off to the edge (|b| or |a| beyond the sanity limits, or onto a bound),
-    /// i.e. the arctan degenerated into a step; see [`crate::fit::EDGE_B`].
+    /// Whether a parameter ran off to the edge (|b| or |c| beyond [`crate::fit::EDGE_B`], where the
+    /// arctan has degenerated into a step and the solver stops, or onto a bound).
     pub at_edge: bool,
     /// Residual sum of squares of this replicate on its own resample [1]; `null` when the solver failed.
     pub rss: Option<f64>,
@@ -122,6 +122,12 @@ pub struct FitResult {
     pub n_points: usize,
     /// Whether the solver met its convergence criterion.
     pub converged: bool,
+    /// Whether the best fit is degenerate: |b| or |c| past [`crate::fit::EDGE_B`] (the arctan has
+    /// become a step, so S/T no longer varies with ω except at one angle) or a bounded parameter
+    /// on its bound. Inverting with such a fit warns; reports should say so. Absent in fit JSONs
+    /// written before this field existed (read as `false`).
+    #[serde(default)]
+    pub at_edge: bool,
     /// Solver iterations.
     pub iterations: u64,
     /// Solver's termination reason, in words.
@@ -130,6 +136,10 @@ pub struct FitResult {
     pub weighted: bool,
     /// The dataset files or names that were fitted.
     pub datasets: Vec<String>,
+    /// Smallest and largest twist angle ω of the fitted points [deg]: where the fit is backed by
+    /// data. Inverting outside it warns. `null` in fit JSONs written before this field existed.
+    #[serde(default)]
+    pub omega_range_deg: Option<[f64; 2]>,
     /// Plain-language warnings (ill-constrained law, replicates at the edge, ...).
     pub warnings: Vec<String>,
     /// The bootstrap, when one was run.

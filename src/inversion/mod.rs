@@ -146,6 +146,11 @@ pub enum LawSource {
         point: ArctanLaw,
         /// Converged bootstrap replicates; band mode draws one per sample.
         ensemble: Vec<ArctanLaw>,
+        /// ω range of the fit's data \[deg\] ([`FitResult::omega_range_deg`]); inverting outside
+        /// it warns. `None` when unknown (a fit JSON from before the field existed).
+        omega_range_deg: Option<[f64; 2]>,
+        /// Whether the best fit is at the edge ([`FitResult::at_edge`]): inverting with it warns.
+        at_edge: bool,
     },
 }
 
@@ -174,7 +179,47 @@ impl LawSource {
             label,
             point: fit.params,
             ensemble,
+            omega_range_deg: fit.omega_range_deg,
+            at_edge: fit.at_edge,
         })
+    }
+
+    /// Warnings about using this law on twist angles `omega_lo..=omega_hi` \[rad\]: the angles lie
+    /// (partly) outside the ω range of the fit's data, or the fit is at the edge (a step). Empty
+    /// for the published law, whose validity the paper states.
+    pub fn warnings(&self, omega_lo: f64, omega_hi: f64) -> Vec<String> {
+        let LawSource::Fit {
+            label,
+            point,
+            omega_range_deg,
+            at_edge,
+            ..
+        } = self
+        else {
+            return Vec::new();
+        };
+        let mut w = Vec::new();
+        let (lo, hi) = (omega_lo.to_degrees(), omega_hi.to_degrees());
+        if let Some([flo, fhi]) = *omega_range_deg {
+            // A tolerance of 10⁻⁹° keeps a range read back from JSON from warning on its own ends.
+            if lo < flo - 1e-9 || hi > fhi + 1e-9 {
+                let omega = if lo == hi {
+                    format!("ω = {lo:.4}°")
+                } else {
+                    format!("ω = {lo:.4}–{hi:.4}°")
+                };
+                w.push(format!(
+                    "{omega} lies outside the ω range of the data of fit `{label}` ({flo:.4}–{fhi:.4}°): the law is extrapolated there"
+                ));
+            }
+        }
+        if *at_edge {
+            w.push(format!(
+                "fit `{label}` is at the edge (b = {:.4e}, c = {:.4e}): the law is a step, so T hardly depends on ω; read the band, not the interval",
+                point.b, point.c
+            ));
+        }
+        w
     }
 
     /// The single law of interval mode.
@@ -225,6 +270,9 @@ pub struct SystemResult {
     pub band: Band,
     /// The options band mode ran with.
     pub options: BandOptions,
+    /// Warnings about the law on this system's ω ([`LawSource::warnings`]); empty when none.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Interval and band mode on one system; `index` is its stream (its position in the catalogue).
@@ -244,6 +292,10 @@ pub fn invert_system(
         reproduction,
         band,
         options: *opts,
+        warnings: {
+            let (lo, hi) = system.omega.ends();
+            law.warnings(lo, hi)
+        },
     })
 }
 

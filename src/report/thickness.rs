@@ -77,6 +77,9 @@ pub struct ThicknessRow {
     pub independent_estimates: String,
     /// Section of the paper.
     pub section: String,
+    /// Warnings about the law on this system (ω outside the fit's data, a fit at the edge),
+    /// separated by `; `; empty when none.
+    pub warnings: String,
 }
 
 impl ThicknessRow {
@@ -128,6 +131,7 @@ impl ThicknessRow {
             n_estimates_overlapping_band95: overlapping,
             independent_estimates: est.join("; "),
             section: s.section.clone(),
+            warnings: r.warnings.join("; "),
         }
     }
 }
@@ -146,7 +150,7 @@ fn to_csv<T: Serialize>(rows: &[T], header: &[&str]) -> Result<String> {
     String::from_utf8(bytes).context("CSV is not UTF-8")
 }
 
-const THICKNESS_HEADER: [&str; 27] = [
+const THICKNESS_HEADER: [&str; 28] = [
     "id",
     "body",
     "name",
@@ -174,6 +178,7 @@ const THICKNESS_HEADER: [&str; 27] = [
     "n_estimates_overlapping_band95",
     "independent_estimates",
     "section",
+    "warnings",
 ];
 
 /// `reports/thickness.csv` as text (columns of [`ThicknessRow`]).
@@ -323,11 +328,13 @@ const INTERVAL: RGBColor = RGBColor(20, 20, 20);
 const PAPER: RGBColor = RGBColor(230, 120, 20);
 const ESTIMATE: RGBColor = RGBColor(44, 160, 44);
 const FLAG: RGBColor = RGBColor(200, 30, 30);
+const WARN: RGBColor = RGBColor(150, 60, 170);
 
 /// `reports/thickness_bands.svg` as text: for each system, our 95 % band (thin blue), 68 % band
 /// (thick blue) and median (dot), our interval (black), the paper's printed range (orange) and the
 /// independent estimates (green; a diamond for a single value), grouped by body, on a log axis of
-/// thickness in km. A red `*` marks a system whose printed range interval mode does not reproduce.
+/// thickness in km. A red `*` marks a system whose printed range interval mode does not reproduce;
+/// a purple `!` a system with a warning about the law (ω outside the fit's data, a fit at the edge).
 pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
     let lay = layout(results);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -415,6 +422,16 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
                     ("sans-serif", 18).into_font().color(&FLAG),
                 ))?;
             }
+            if !r.warnings.is_empty() {
+                root.draw(&Text::new(
+                    "!",
+                    (14, py - 9),
+                    ("sans-serif", 18)
+                        .into_font()
+                        .style(FontStyle::Bold)
+                        .color(&WARN),
+                ))?;
+            }
             // Our band: 95 % thin, 68 % thick, median dot.
             let q = r.band.quantiles;
             let yb = -y + 0.28;
@@ -471,7 +488,7 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
         // Legend, below the axis.
         let mut ly = 14;
         let mut lx = 40;
-        let entries: [(&str, RGBColor, u32); 5] = [
+        let entries: [(&str, RGBColor, u32); 6] = [
             (
                 "ours: 95 % band (thin), 68 % (thick), median (dot)",
                 BAND,
@@ -481,6 +498,7 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
             ("paper's printed range", PAPER, 3),
             ("independent estimates", ESTIMATE, 3),
             ("* printed range not reproduced", FLAG, 0),
+            ("! law warning (see thickness.csv)", WARN, 0),
         ];
         for (k, (text, colour, w)) in entries.into_iter().enumerate() {
             if k == 2 {
