@@ -206,7 +206,7 @@ fn invert_marks_the_systems_outside_the_fit_data() {
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let marks = doc
         .descendants()
-        .filter(|n| n.has_tag_name("text") && n.text() == Some("!"))
+        .filter(|n| n.has_tag_name("text") && n.text().map(str::trim) == Some("!"))
         .count();
     assert_eq!(marks, n_warned);
 }
