@@ -82,27 +82,60 @@ fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
     Ok(set)
 }
 
+/// A one-line, plain-words verdict on a fit at the edge (the arctan turned into a step).
+pub fn edge_warning(name: &str, f: &FitResult) -> Option<String> {
+    f.at_edge.then(|| {
+        format!(
+            "fit `{name}` is AT THE EDGE: b = {:.3e}, c = {:.3e}, the arctan of Equation 8 has become a step \
+             (S/T ≈ {:.2} below ω ≈ {:.1}° and ≈ {:.2} above), so it does not describe how S/T varies with ω; \
+             thicknesses inverted with it hardly depend on ω (read the band, not the interval)",
+            f.params.b,
+            f.params.c,
+            f.params.d - f.params.a.abs() * std::f64::consts::FRAC_PI_2,
+            (f.params.c / f.params.b).to_degrees(),
+            f.params.d + f.params.a.abs() * std::f64::consts::FRAC_PI_2,
+        )
+    })
+}
+
+/// The points of this DEM's realization ensemble (source `riedel_dem`) that carry an sd on both
+/// ω and S/T: the set a weighted fit can use.
+fn dem_points_with_sd(set: &EchelonSet) -> EchelonSet {
+    let mut out = EchelonSet::default();
+    out.records = set
+        .records
+        .iter()
+        .filter(|r| r.source == super::sim::shear_box::DEM_SOURCE)
+        .filter(|r| r.omega_sd.is_some_and(|v| v > 0.0) && r.s_over_t_sd.is_some_and(|v| v > 0.0))
+        .cloned()
+        .collect();
+    out.origins = vec![format!(
+        "{} (riedel DEM ensemble points with an sd)",
+        super::data::GENERATED
+    )];
+    out
+}
+
 /// Run `riedel report`.
 pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let fits_dir = a.root.join("fits");
     let reports = a.root.join("reports");
-    let files = load_all(&default_datasets(&a.root)?)?;
-    let mut set = files.clone();
+    // The refit uses the dataset files: the paper's Table 2, this DEM's ensemble (one point per
+    // configuration, a mean over realizations: datasets/dem_generated.csv) and any digitised
+    // laboratory points. The report's quick shear-box runs check the pipeline only: at 6
+    // diameters across T their points are not what the study supports, so none enters a fit.
+    let set = load_all(&default_datasets(&a.root)?)?;
     let dem_dir = a.root.join(&a.dem_configs);
     if a.no_dem {
         g.info("--no-dem: no shear-box runs");
     } else if !dem_dir.is_dir() {
-        g.info(format!(
-            "no shear-box configs in {}: the refit uses the dataset files only",
-            dem_dir.display()
-        ));
+        g.info(format!("no shear-box configs in {}", dem_dir.display()));
     } else {
         let quick = quick_dem(&a, &reports, g)?;
         g.info(format!(
-            "{} quick shear-box points added to the refit",
+            "{} stable quick shear-box point(s): a pipeline check (reports/dem_quick/), not fitted",
             quick.len()
         ));
-        set.extend(quick);
     }
     g.info(format!(
         "{} points from {}",
@@ -119,12 +152,17 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let all_free = FitOptions::default();
     let main = with_threads(a.threads, || fit_with_bootstrap(&set, &all_free, &boot, g))??;
     print_summary(&main, g);
+    let edge_title = if main.at_edge {
+        " — AT THE EDGE (a step)"
+    } else {
+        ""
+    };
     write_fit(
         &main,
         &set,
         &fits_dir.join("default.json"),
         &reports,
-        "Equation 8 refit, all parameters free",
+        &format!("Equation 8 refit, all parameters free{edge_title}"),
     )?;
 
     // 2. A constrained variant: d fixed at the published π/2 (one fewer degree of freedom).
@@ -136,12 +174,37 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
     let text = serde_json::to_string_pretty(&fixed)?;
     write_string_atomic(&fits_dir.join("d_fixed.json"), &text)?;
 
-    // 3. How the new points change the refit: the same fit on the files alone (Table 2, and
-    //    datasets/dem_generated.csv when present), without the report's quick runs.
+    // 3. The paper's own DEM points alone (Table 2), the reference the others are read against.
+    let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
     let base = with_threads(a.threads, || {
-        fit_with_bootstrap(&files, &all_free, &boot, g)
+        fit_with_bootstrap(&table2, &all_free, &boot, g)
     })??;
-    let fits = [
+
+    // 4. This DEM's ensemble alone, weighted by the sd between realizations (when it holds
+    //    enough points with an sd for four parameters).
+    let dem = dem_points_with_sd(&set);
+    let weighted = if dem.len() >= 6 {
+        let o = FitOptions {
+            weighted: true,
+            ..Default::default()
+        };
+        Some(with_threads(a.threads, || {
+            fit_with_bootstrap(&dem, &o, &boot, g)
+        })??)
+    } else {
+        g.info(format!(
+            "{} DEM ensemble point(s) with an sd: too few for a weighted fit of four parameters (6 needed)",
+            dem.len()
+        ));
+        None
+    };
+    if let Some(w) = &weighted {
+        write_string_atomic(
+            &fits_dir.join("dem_weighted.json"),
+            &serde_json::to_string_pretty(w)?,
+        )?;
+    }
+    let mut fits = vec![
         NamedFit {
             name: "all_free",
             fit: &main,
@@ -151,10 +214,23 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
             fit: &fixed,
         },
         NamedFit {
-            name: "all_free_dataset_files_only",
+            name: "table2_only",
             fit: &base,
         },
     ];
+    if let Some(w) = &weighted {
+        fits.push(NamedFit {
+            name: "dem_ensemble_weighted",
+            fit: w,
+        });
+    }
+    let edges: Vec<String> = fits
+        .iter()
+        .filter_map(|f| edge_warning(f.name, f.fit))
+        .collect();
+    for e in &edges {
+        eprintln!("warning: {e}");
+    }
     write_string_atomic(
         &reports.join("fit_summary.csv"),
         &fit_summary_csv(&fits, &set),
@@ -164,22 +240,55 @@ pub fn run(a: ReportArgs, g: Global) -> Result<()> {
         &records_to_csv(&set.records),
     )?;
     let mut text = notes(&set, &main, &fixed);
-    let n_new = set.len() - files.len();
+    if !edges.is_empty() {
+        let _ = writeln!(text, "\n## Fits at the edge\n");
+        for e in &edges {
+            let _ = writeln!(text, "- **{e}**");
+        }
+    }
     let bp = base.params;
     let _ = writeln!(
         text,
-        "\n## What the report's shear-box runs change\n\n{n_new} quick-resolution point(s) from `{}` were added to the refit \
-         (ids `quick:…`, source `riedel_dem_quick`; see `dem_quick/table2_dem_vs_paper.csv` and the top views there). \
-         Without them ({} points from the dataset files): a = {:.4}, b = {:.4}, c = {:.4}, d = {:.4}, RSS {:.6}. \
-         Quick runs are for the pipeline, not for the science: the standard-resolution runs are `sims/table2/*.toml` \
-         (`riedel sweep`), whose stable points go to `datasets/dem_generated.csv`.",
-        a.dem_configs.display(),
-        files.len(),
+        "\n## The paper's points alone\n\nTable 2 alone ({} points): a = {:.4}, b = {:.4}, c = {:.4}, d = {:.4}, RSS {:.6}, R² {:.3}{}.",
+        table2.len(),
         bp.a,
         bp.b,
         bp.c,
         bp.d,
-        base.rss
+        base.rss,
+        base.r2,
+        if base.at_edge { " (at the edge)" } else { "" }
+    );
+    match &weighted {
+        Some(w) => {
+            let p = w.params;
+            let _ = writeln!(
+                text,
+                "\n## This DEM's ensemble alone, weighted\n\n{} configuration means (weights 1/(sd(S/T)² + (f′(ω)·sd(ω))²), sd between realizations): \
+                 a = {:.4}, b = {:.4}, c = {:.4}, d = {:.4}, RSS {:.6} (weighted), R² {:.3}{}.",
+                dem.len(),
+                p.a,
+                p.b,
+                p.c,
+                p.d,
+                w.rss,
+                w.r2,
+                if w.at_edge { " (at the edge)" } else { "" }
+            );
+        }
+        None => {
+            let _ = writeln!(
+                text,
+                "\n## This DEM's ensemble alone, weighted\n\nNot fitted: {} point(s) with an sd, 6 needed.",
+                dem.len()
+            );
+        }
+    }
+    let _ = writeln!(
+        text,
+        "\nThe report's quick shear-box runs (`{}`, 6 diameters across T) check the pipeline; their points are in \
+         `dem_quick/` and enter no fit.",
+        a.dem_configs.display()
     );
     write_string_atomic(&reports.join("notes.md"), &text)?;
     g.info(format!("wrote {}", list_outputs(&reports, &fits_dir)));

@@ -222,6 +222,10 @@ pub struct Table3Row {
     pub band_p50_km: f64,
     /// Our band, 97.5 % \[km\].
     pub band_p97_5_km: f64,
+    /// The law used (`paper`, or the label of the fit).
+    pub law: String,
+    /// Warnings about the law on this system ("; "-separated).
+    pub warnings: String,
 }
 
 /// `reports/table3_reproduction.csv` as text: the systems whose `section` cites Table 3.
@@ -258,6 +262,8 @@ pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
                 band_p2_5_km: km(r.band.quantiles.p2_5),
                 band_p50_km: km(r.band.quantiles.p50),
                 band_p97_5_km: km(r.band.quantiles.p97_5),
+                law: r.law.clone(),
+                warnings: r.warnings.join("; "),
             }
         })
         .collect();
@@ -280,6 +286,8 @@ pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
             "band_p2_5_km",
             "band_p50_km",
             "band_p97_5_km",
+            "law",
+            "warnings",
         ],
     )
 }
@@ -336,6 +344,20 @@ const WARN: RGBColor = RGBColor(150, 60, 170);
 /// thickness in km. A red `*` marks a system whose printed range interval mode does not reproduce;
 /// a purple `!` a system with a warning about the law (ω outside the fit's data, a fit at the edge).
 pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
+    let caption = |results: &[SystemResult]| {
+        let law = results.first().map(|r| r.law.as_str()).unwrap_or("paper");
+        let edge = results
+            .iter()
+            .any(|r| r.warnings.iter().any(|w| w.contains("at the edge")));
+        format!(
+            "Thickness T = S / f(ω), law: {law}{}",
+            if edge {
+                " — AT THE EDGE (a step): read the band"
+            } else {
+                ""
+            }
+        )
+    };
     let lay = layout(results);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for r in results {
@@ -367,10 +389,7 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
         whole.fill(&WHITE)?;
         let (root, legend) = whole.split_vertically(height - 56);
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "Brittle-layer thickness T = S / f(ω): ours vs the paper and independent estimates",
-                ("sans-serif", 18),
-            )
+            .caption(caption(results), ("sans-serif", 17))
             .margin_top(10)
             .margin_right(30)
             .x_label_area_size(60)

@@ -211,7 +211,11 @@ pub fn run_sha256(config: &Path, seed: Option<u64>) -> Result<String> {
     let mut text = std::fs::read(config)
         .with_context(|| format!("cannot read config {}", config.display()))?;
     text.extend_from_slice(
-        format!("\n# packing generator v{}\n", crate::dem::packing::GENERATOR_VERSION).as_bytes(),
+        format!(
+            "\n# packing generator v{}\n",
+            crate::dem::packing::GENERATOR_VERSION
+        )
+        .as_bytes(),
     );
     if let Some(s) = seed {
         text.extend_from_slice(format!("\n# riedel sweep: packing seed = {s}\n").as_bytes());
