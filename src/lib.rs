@@ -13,6 +13,7 @@
 //! dem       → the bonded-particle discrete element model (Scholtès & Donzé 2013, Yade's JCFpm)
 //! inversion → thickness T = S / f(ω) for catalogued and user faults, with uncertainty bands
 //! report    → CSV tables and SVG figures
+//! traces    → ω, S and segment statistics from mapped fault traces (GeoJSON, shapefile)
 //! cli       → the `riedel` command line; the only layer that touches paths
 //! ```
 //!
@@ -44,3 +45,4 @@ pub mod io;
 pub mod law;
 pub mod report;
 pub mod rng;
+pub mod traces;

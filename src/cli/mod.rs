@@ -13,6 +13,7 @@ pub mod report;
 pub mod sim;
 pub mod sweep;
 pub mod thickness;
+pub mod traces;
 
 /// Brittle-layer thickness from en-echelon (Riedel) fractures.
 #[derive(Debug, Parser)]
@@ -41,6 +42,8 @@ enum Command {
     Measure(measure::MeasureArgs),
     /// Run several shear-box configs; compare with the paper's Table 2; Figure 7.
     Sweep(sweep::SweepArgs),
+    /// ω, S and segment statistics from a fault map (GeoJSON or shapefile).
+    Traces(traces::TracesArgs),
 }
 
 /// Options shared by every subcommand.
@@ -84,6 +87,7 @@ pub fn main() -> ExitCode {
         Command::Sim(a) => sim::run(a, g),
         Command::Measure(a) => measure::run(a, g),
         Command::Sweep(a) => sweep::run(a, g),
+        Command::Traces(a) => traces::run(a, g),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
