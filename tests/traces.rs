@@ -851,3 +851,94 @@ fn geodesic_error_against_the_exact_geodesic() {
     );
     assert!(worst_plane < 1e-4);
 }
+
+/// The DEM loop: a crack field with a known en-echelon array, measured by `riedel measure`
+/// (a Yade crack file), written as maps with `--geojson`, measured again by `riedel traces`: the
+/// same ω (kept fractures) and S (longer fractures, crossings of the fault trace).
+#[test]
+fn dem_fractures_round_trip_through_traces() {
+    use rand::Rng;
+    let d = tempfile::tempdir().unwrap();
+    let (t, top, omega, spacing) = (100.0f64, 100.0f64, 30f64.to_radians(), 160.0f64);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let across = Normal::new(0.0, 2.0).unwrap();
+    let mut text = String::from("iter time p0 p1 p2 type size norm0 norm1 norm2 nrg\n");
+    let (ux, uy) = (omega.sin(), omega.cos());
+    for k in 0..6 {
+        let y0 = k as f64 * spacing;
+        for _ in 0..300 {
+            let s = rng.random_range(-t..t);
+            let dd = across.sample(&mut rng);
+            let z = top - rng.random_range(0.0..0.2 * t);
+            let (x, y) = (s * ux + dd * uy, y0 + s * uy - dd * ux);
+            text.push_str(&format!("100 0.1 {x} {y} {z} 1 5 1 0 0 1\n"));
+        }
+    }
+    for _ in 0..600 {
+        let x = rng.random_range(-1.5 * t..1.5 * t);
+        let y = rng.random_range(-1.5 * t..5.0 * spacing + 1.5 * t);
+        let z = top - rng.random_range(0.0..0.25 * t);
+        text.push_str(&format!("50 0.05 {x} {y} {z} 1 5 1 0 0 1\n"));
+    }
+    fs::write(d.path().join("cracks.txt"), text).unwrap();
+    ok(&riedel(
+        d.path(),
+        &[
+            "measure",
+            "--yade",
+            "cracks.txt",
+            "--top-z-m",
+            "100",
+            "--thickness-m",
+            "100",
+            "--out",
+            "m",
+            "--geojson",
+            "--quiet",
+        ],
+    ));
+    let mj: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("m/measure.json")).unwrap())
+            .unwrap();
+    let dem_omega = mj["measurement"]["omega_mean_deg"].as_f64().unwrap();
+    let dem_s = mj["measurement"]["spacing_mean_m"].as_f64().unwrap();
+    assert!(
+        (dem_omega - 30.0).abs() < 3.0 && (dem_s - spacing).abs() < 20.0,
+        "{mj}"
+    );
+    let traces = |file: &str, out: &str| {
+        ok(&riedel(
+            d.path(),
+            &[
+                "traces",
+                file,
+                "--crs-units",
+                "m",
+                "--sense",
+                "dextral",
+                "--spacing-at",
+                "crossing",
+                "--out",
+                out,
+                "--quiet",
+            ],
+        ));
+        let (h, r) = read_csv(&d.path().join(out).join("summary.csv"));
+        (
+            col(&h, &r[0], "omega_mean_deg"),
+            col(&h, &r[0], "spacing_mean_m"),
+            col(&h, &r[0], "pdz_azimuth_deg"),
+        )
+    };
+    let (om, _, az) = traces("m/fractures.geojson", "t1");
+    assert!(
+        az.abs() < 1e-9 || (az - 180.0).abs() < 1e-9,
+        "the PDZ is the fault trace x = 0"
+    );
+    assert!(
+        (om - dem_omega).abs() < 1e-3,
+        "ω: traces {om} vs measure {dem_omega}"
+    );
+    let (_, s, _) = traces("m/fractures_longer.geojson", "t2");
+    assert!((s - dem_s).abs() < 0.05, "S: traces {s} vs measure {dem_s}");
+}

@@ -52,6 +52,10 @@ pub struct MeasureArgs {
     /// Output directory (default: the run directory, or the Yade file's directory).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the fitted fractures as maps for `riedel traces` (box frame, metres):
+    /// `fractures.geojson` (kept) and `fractures_longer.geojson` (those S is measured on).
+    #[arg(long)]
+    pub geojson: bool,
 }
 
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
@@ -116,9 +120,9 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
             thickness_m: t,
         };
         let opts = options(&a, None)?;
-        // a Yade file carries no offset: every crack is used
-        let m =
-            shear_box::measure_run(&cracks, layer, f64::NEG_INFINITY, 1.0, f64::INFINITY, &opts)?;
+        // a Yade file carries no offset: every crack is used (f64::MIN, not −∞: −∞ + ∞ is NaN
+        // and kept no crack)
+        let m = shear_box::measure_run(&cracks, layer, f64::MIN, 1.0, f64::INFINITY, &opts)?;
         let (lo, hi) = extent(&cracks);
         let out = a
             .out
@@ -178,6 +182,18 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         &out.join("topview.svg"),
         &topview_svg(&cracks, &v, Some(&meas.measurement), &title)?,
     )?;
+    if a.geojson {
+        use crate::traces::dem::{Which, fractures_geojson};
+        for (name, which) in [
+            ("fractures.geojson", Which::Kept),
+            ("fractures_longer.geojson", Which::Longer),
+        ] {
+            write_string_atomic(
+                &out.join(name),
+                &fractures_geojson(&meas.measurement, which),
+            )?;
+        }
+    }
     g.info(summary_line(&meas));
     Ok(())
 }

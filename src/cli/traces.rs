@@ -24,7 +24,7 @@ use crate::traces::output::{self, RowDist, RowMeta};
 use crate::traces::read::FeatureSet;
 use crate::traces::{
     Breaks, Crs, EchelonMeasurement, EchelonOptions, PdzFit, PdzSpec, SegmentedMeasurement,
-    SegmentedOptions, Sense, Surface, measure_echelon, measure_segmented, read_geojson,
+    SegmentedOptions, Sense, SpacingAt, Surface, measure_echelon, measure_segmented, read_geojson,
     read_shapefile,
 };
 
@@ -66,6 +66,15 @@ pub enum PdzFitArg {
     Vertices,
 }
 
+/// Where segments are placed along the PDZ for S.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SpacingAtArg {
+    /// The segment's centre projected on the PDZ.
+    Centre,
+    /// Where the segment's line crosses the PDZ (the DEM's convention).
+    Crossing,
+}
+
 /// Statistics of the catalogue row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RowDistArg {
@@ -103,12 +112,16 @@ pub struct TracesArgs {
     /// Sense of slip (echelon mode; required there): the sign of ω and the classes.
     #[arg(long, value_enum)]
     pub sense: Option<SenseArg>,
-    /// PDZ azimuth [deg clockwise from north] (default: fitted).
+    /// PDZ azimuth [deg clockwise from north] (default: the map's `"kind": "pdz"` feature if
+    /// there is one, otherwise fitted).
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub pdz_azimuth_deg: Option<f64>,
     /// Points the PDZ is fitted to.
     #[arg(long, value_enum, default_value_t = PdzFitArg::Centres)]
     pub pdz_fit: PdzFitArg,
+    /// Where segments sit along the PDZ for S: centre (projected) or crossing (of the PDZ).
+    #[arg(long, value_enum, default_value_t = SpacingAtArg::Centre)]
+    pub spacing_at: SpacingAtArg,
     /// Segmented mode: Douglas–Peucker tolerance [m].
     #[arg(long, value_name = "M", conflicts_with = "breaks_m")]
     pub tolerance_m: Option<f64>,
@@ -353,15 +366,26 @@ fn echelon(
     let pdz = match a.pdz_azimuth_deg {
         Some(d) if d.is_finite() => PdzSpec::Given(d.to_radians()),
         Some(d) => bail!("--pdz-azimuth-deg {d}: not a number"),
-        None => PdzSpec::Fit(match a.pdz_fit {
-            PdzFitArg::Centres => PdzFit::Centres,
-            PdzFitArg::Vertices => PdzFit::Vertices,
-        }),
+        None => match set.pdz {
+            Some([p, q]) => PdzSpec::Line(p, q),
+            None => PdzSpec::Fit(match a.pdz_fit {
+                PdzFitArg::Centres => PdzFit::Centres,
+                PdzFitArg::Vertices => PdzFit::Vertices,
+            }),
+        },
+    };
+    let spacing_at = match a.spacing_at {
+        SpacingAtArg::Centre => SpacingAt::Centre,
+        SpacingAtArg::Crossing => SpacingAt::Crossing,
     };
     let m = measure_echelon(
         &set.traces,
         surface,
-        &EchelonOptions { sense, pdz },
+        &EchelonOptions {
+            sense,
+            pdz,
+            spacing_at,
+        },
         &set.origin,
     )?;
     let source = format!(
@@ -405,7 +429,7 @@ fn echelon_report(m: &EchelonMeasurement) -> String {
             f.as_str(),
             m.pdz.rms_m
         ),
-        None => "given".into(),
+        None => "given (--pdz-azimuth-deg, or the map's kind = pdz line)".into(),
     };
     s.push_str(&format!(
         "PDZ azimuth {:.2}°{} {pdz}; sense {}\n",
@@ -551,15 +575,23 @@ fn segmented(
             ),
         };
         match output::segmented_row(m, &meta, row_dist(a, RowDist::Sd)) {
-            Some(r) => rows.push(r),
-            None => no_row.push(fid.clone()),
+            Some(r) => {
+                // one fault of many with a row the catalogue refuses (an azimuth change ≥ 90°: the
+                // trace doubles back) is reported and left out; a single fault is an error below
+                let check =
+                    Catalogue::parse(&output::catalogue_csv(std::slice::from_ref(&r)), "row");
+                match check {
+                    Err(e) if !single => no_row.push(format!("{fid} ({e})")),
+                    _ => rows.push(r),
+                }
+            }
+            None => no_row.push(format!(
+                "{fid} (one segment at this tolerance: no azimuth change)"
+            )),
         }
     }
-    if !no_row.is_empty() {
-        report.push_str(&format!(
-            "note: one segment only at this tolerance (no azimuth change, no catalogue row): {}\n",
-            no_row.join(", ")
-        ));
+    for n in &no_row {
+        report.push_str(&format!("note: no catalogue row for {n}\n"));
     }
     let catalogue = if rows.is_empty() {
         if a.catalogue_out.is_some() || a.invert {

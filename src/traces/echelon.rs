@@ -81,6 +81,29 @@ pub enum PdzSpec {
     Given(f64),
     /// Fitted by orthogonal regression.
     Fit(PdzFit),
+    /// A line drawn on the map (a feature with `"kind": "pdz"`), from its first to its last
+    /// vertex (input coordinates): azimuth at its midpoint, passing through its midpoint.
+    Line([f64; 2], [f64; 2]),
+}
+
+/// Where a segment is placed along the PDZ for S.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpacingAt {
+    /// Its centre projected on the PDZ.
+    Centre,
+    /// Where its line crosses the PDZ (the DEM's convention, `riedel measure`); the centre for a
+    /// segment within 1° of the PDZ.
+    Crossing,
+}
+
+impl SpacingAt {
+    /// `centre` or `crossing`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SpacingAt::Centre => "centre",
+            SpacingAt::Crossing => "crossing",
+        }
+    }
 }
 
 /// Options of [`measure_echelon`].
@@ -90,6 +113,8 @@ pub struct EchelonOptions {
     pub sense: Sense,
     /// The PDZ.
     pub pdz: PdzSpec,
+    /// Where segments are placed along the PDZ.
+    pub spacing_at: SpacingAt,
 }
 
 /// Kind of a segment, from its signed ω.
@@ -157,7 +182,8 @@ pub struct EchelonSegment {
     pub centre: [f64; 2],
     /// Centre in the local plane [m].
     pub centre_local: [f64; 2],
-    /// Position of the centre along the PDZ [m] from the set's origin.
+    /// Position along the PDZ [m] from the set's origin: the centre's projection, or the
+    /// crossing of the segment's line ([`SpacingAt`]).
     pub along_m: f64,
     /// Distance of the centre from the PDZ [m], > 0 to the right looking along φ.
     pub offset_m: f64,
@@ -328,11 +354,32 @@ pub fn measure_echelon(
             let (a, sd, r) = orthogonal_fit(&v);
             (a, sd, Some(PdzFit::Vertices), v.len(), r)
         }
+        PdzSpec::Line(a, b) => {
+            if surface.distance(a, b) == 0.0 {
+                return Err(TracesError::Invalid {
+                    origin: origin.into(),
+                    msg: "the PDZ line (kind pdz) has zero length".into(),
+                });
+            }
+            // its azimuth in the local plane (at the set's centre on a curved surface)
+            let (la, lb) = (frame.to_local(a), frame.to_local(b));
+            let az = (lb[0] - la[0]).atan2(lb[1] - la[1]).rem_euclid(PI);
+            (az, None, None, 0, 0.0)
+        }
     };
     // the PDZ passes through the local centroid of the fitted points (≈ the origin)
     let p0 = match opts.pdz {
         PdzSpec::Fit(PdzFit::Vertices) => {
             Surface::Plane.centroid(&local.iter().flatten().cloned().collect::<Vec<_>>())
+        }
+        PdzSpec::Line(a, b) => {
+            // the foot of the centres' centroid on the drawn line
+            let (la, lb) = (frame.to_local(a), frame.to_local(b));
+            let m = Surface::Plane.centroid(&centres_local);
+            let (ux, uy) = (phi.sin(), phi.cos());
+            let t = (m[0] - la[0]) * ux + (m[1] - la[1]) * uy;
+            let _ = lb;
+            [la[0] + t * ux, la[1] + t * uy]
         }
         _ => Surface::Plane.centroid(&centres_local),
     };
@@ -343,9 +390,20 @@ pub fn measure_echelon(
         let (a, b, centre) = ends[k];
         let c = centres_local[k];
         let d = [c[0] - p0[0], c[1] - p0[1]];
-        let along = d[0] * u[0] + d[1] * u[1];
+        let mut along = d[0] * u[0] + d[1] * u[1];
         let offset = d[0] * u[1] - d[1] * u[0];
         let alpha = surface.azimuth_at_mid(a, b).rem_euclid(PI);
+        if opts.spacing_at == SpacingAt::Crossing {
+            // the segment's line c + r·v meets the PDZ p0 + t·u at t = along − offset·(v·u)/(u×v)
+            let (la, lb) = (frame.to_local(a), frame.to_local(b));
+            let v = [lb[0] - la[0], lb[1] - la[1]];
+            let cross = u[0] * v[1] - u[1] * v[0];
+            let norm = v[0].hypot(v[1]);
+            if cross.abs() > norm * 1f64.to_radians().sin() {
+                // solve d + r v = t u: t = (d × v) / (u × v)
+                along = (d[0] * v[1] - d[1] * v[0]) / cross;
+            }
+        }
         let phi_i = if surface.is_geographic() {
             let f = frame.from_local([p0[0] + along * u[0], p0[1] + along * u[1]]);
             let g = frame.from_local([
@@ -462,6 +520,7 @@ mod tests {
         let o = EchelonOptions {
             sense: Sense::Dextral,
             pdz: PdzSpec::Fit(PdzFit::Centres),
+            spacing_at: SpacingAt::Centre,
         };
         let m = measure_echelon(&t, Surface::Plane, &o, "t").unwrap();
         assert!((m.pdz.azimuth.to_degrees() - 70.0).abs() < 1e-9);
@@ -483,6 +542,7 @@ mod tests {
         let v = EchelonOptions {
             sense: Sense::Dextral,
             pdz: PdzSpec::Fit(PdzFit::Vertices),
+            spacing_at: SpacingAt::Centre,
         };
         let m = measure_echelon(&t, Surface::Plane, &v, "t").unwrap();
         let bias = (m.pdz.azimuth.to_degrees() - 90.0).abs();

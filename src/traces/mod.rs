@@ -18,6 +18,7 @@
 //! clockwise from north (projected maps: from grid north, the +y axis). Nothing here touches a
 //! path: readers take bytes and a name for messages, writers return strings.
 
+pub mod dem;
 pub mod echelon;
 pub mod frame;
 pub mod output;
@@ -25,7 +26,7 @@ pub mod read;
 pub mod segmented;
 
 pub use echelon::{
-    Class, EchelonMeasurement, EchelonOptions, PdzFit, PdzSpec, Sense, measure_echelon,
+    Class, EchelonMeasurement, EchelonOptions, PdzFit, PdzSpec, Sense, SpacingAt, measure_echelon,
 };
 pub use frame::{Frame, Surface};
 pub use read::{Crs, FeatureSet, Trace, read_geojson, read_shapefile};

@@ -80,6 +80,10 @@ pub struct FeatureSet {
     /// What the file says about its coordinates (GeoJSON `crs` member, shapefile `.prj`), if
     /// anything.
     pub crs_hint: Option<Crs>,
+    /// A PDZ drawn on the map: the first and last vertex of a GeoJSON feature whose property
+    /// `kind` is `pdz` (as `riedel traces` and `riedel measure --geojson` write it). It is not a
+    /// segment.
+    pub pdz: Option<[[f64; 2]; 2]>,
 }
 
 impl FeatureSet {
@@ -153,6 +157,9 @@ impl FeatureSet {
     }
 }
 
+/// Marks the PDZ feature while reading (not a name a map would use).
+const PDZ_MARK: &str = "\u{0}pdz";
+
 /// Read the LineString / MultiLineString features of GeoJSON text (a FeatureCollection, a
 /// Feature or a bare Geometry). `origin` names the file in messages.
 pub fn read_geojson(text: &str, origin: &str) -> Result<FeatureSet, TracesError> {
@@ -162,6 +169,15 @@ pub fn read_geojson(text: &str, origin: &str) -> Result<FeatureSet, TracesError>
         msg: format!("not valid GeoJSON: {e}"),
     })?;
     let mut crs_hint = None;
+    let mut pdz = None;
+    let is_pdz = |f: &geojson::Feature| f.property("kind").and_then(|v| v.as_str()) == Some("pdz");
+    let pdz_of = |f: &geojson::Feature| match f.geometry.as_ref().map(|g| &g.value) {
+        Some(GeometryValue::LineString { coordinates }) if coordinates.len() >= 2 => {
+            let (a, b) = (&coordinates[0], &coordinates[coordinates.len() - 1]);
+            Some([[a[0], a[1]], [b[0], b[1]]])
+        }
+        _ => None,
+    };
     let features: Vec<(Option<geojson::Geometry>, String)> = match gj {
         GeoJson::FeatureCollection(fc) => {
             if let Some(fm) = &fc.foreign_members {
@@ -170,6 +186,10 @@ pub fn read_geojson(text: &str, origin: &str) -> Result<FeatureSet, TracesError>
             fc.features
                 .into_iter()
                 .map(|f| {
+                    if is_pdz(&f) {
+                        pdz = pdz_of(&f);
+                        return (None, PDZ_MARK.to_string());
+                    }
                     let name = f
                         .property("name")
                         .and_then(|v| v.as_str())
@@ -198,6 +218,9 @@ pub fn read_geojson(text: &str, origin: &str) -> Result<FeatureSet, TracesError>
     let mut traces = Vec::new();
     let xy = |p: &geojson::Position| [p[0], p[1]];
     for (i, (g, name)) in features.into_iter().enumerate() {
+        if g.is_none() && name == PDZ_MARK {
+            continue;
+        }
         let Some(g) = g else {
             return Err(TracesError::NotALine {
                 origin: origin.to_string(),
@@ -236,6 +259,7 @@ pub fn read_geojson(text: &str, origin: &str) -> Result<FeatureSet, TracesError>
         n_features,
         traces,
         crs_hint,
+        pdz,
     })
 }
 
@@ -325,6 +349,7 @@ pub fn read_shapefile(
         n_features: shapes.len(),
         traces,
         crs_hint: prj.and_then(crs_from_prj),
+        pdz: None,
     })
 }
 
