@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Clip the GEM Global Active Faults shapefile geometry (no .dbf in the repository snapshot)
-by bounding boxes and write one GeoJSON per box, in lon/lat (WGS84, as the .prj says).
+by bounding boxes and write them to one GeoJSON, in lon/lat (WGS84, as the .prj says).
 
-    python3 datasets/gem/clip.py SHP OUT_DIR name:lon_min,lat_min,lon_max,lat_max ...
+    python3 datasets/gem/clip.py SHP OUT.geojson name:lon_min,lat_min,lon_max,lat_max ...
 
 A record is kept when its bounding box overlaps the clip box; its geometry is kept whole (not
 cut at the box edge), so segment lengths are not altered. `gem_record` is the 0-based record
@@ -44,13 +44,23 @@ def main():
                         if len(lines) == 1 else
                         {"type": "MultiLineString", "coordinates": [[list(p) for p in l] for l in lines]})
                 hits[name].append({"type": "Feature", "properties": {"gem_record": rec}, "geometry": geom})
-    for name, (bx0, by0, bx1, by1) in boxes:
-        fc = {"type": "FeatureCollection", "name": name,
-              "bbox_clip": [bx0, by0, bx1, by1],
-              "features": hits[name]}
-        with open("%s/%s.geojson" % (out, name), "w") as f:
-            json.dump(fc, f, separators=(",", ":"))
-            f.write("\n")
-        print(name, len(hits[name]), "features")
+    # one feature per record, in record order, with the boxes it came from
+    byrec = {}
+    for name, _ in boxes:
+        for f in hits[name]:
+            rec = f["properties"]["gem_record"]
+            byrec.setdefault(rec, f)["properties"].setdefault("clip", [])
+            if name not in byrec[rec]["properties"]["clip"]:
+                byrec[rec]["properties"]["clip"].append(name)
+    features = [byrec[r] for r in sorted(byrec)]
+    fc = {"type": "FeatureCollection",
+          "clip_boxes": {name: b for name, b in boxes},
+          "features": features}
+    with open(out, "w") as f:
+        f.write('{"type":"FeatureCollection","clip_boxes":%s,"features":[\n' % json.dumps(fc["clip_boxes"]))
+        f.write(",\n".join(json.dumps(x, separators=(",", ":")) for x in features))
+        f.write("\n]}\n")
+    for name, _ in boxes:
+        print(name, [x["properties"]["gem_record"] for x in hits[name]])
 
 main()

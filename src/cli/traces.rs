@@ -109,6 +109,9 @@ pub struct TracesArgs {
     /// xmin,ymin,xmax,ymax (lon_min,lat_min,lon_max,lat_max).
     #[arg(long, value_name = "XMIN,YMIN,XMAX,YMAX", allow_hyphen_values = true)]
     pub bbox: Option<String>,
+    /// Keep only these features (0-based indices in the file's order), comma-separated.
+    #[arg(long, value_name = "I,J,...", value_delimiter = ',')]
+    pub features: Option<Vec<usize>>,
     /// Sense of slip (echelon mode; required there): the sign of ω and the classes.
     #[arg(long, value_enum)]
     pub sense: Option<SenseArg>,
@@ -255,6 +258,9 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
         },
     };
     let mut set = set;
+    if let Some(f) = &a.features {
+        set = set.select_features(f)?;
+    }
     if let Some(b) = &a.bbox {
         set = set.select_bbox(parse_bbox(b)?)?;
     }
@@ -578,8 +584,10 @@ fn segmented(
             Some(r) => {
                 // one fault of many with a row the catalogue refuses (an azimuth change ≥ 90°: the
                 // trace doubles back) is reported and left out; a single fault is an error below
-                let check =
-                    Catalogue::parse(&output::catalogue_csv(std::slice::from_ref(&r)), "row");
+                let check = Catalogue::parse(
+                    &output::catalogue_csv(std::slice::from_ref(&r)),
+                    "its catalogue row",
+                );
                 match check {
                     Err(e) if !single => no_row.push(format!("{fid} ({e})")),
                     _ => rows.push(r),

@@ -106,6 +106,31 @@ impl FeatureSet {
         Ok(self)
     }
 
+    /// Keep the traces of these features (0-based indices, the file's order). An index past the
+    /// last feature, or a feature that is not a line, is an error.
+    pub fn select_features(mut self, features: &[usize]) -> Result<FeatureSet, TracesError> {
+        for &f in features {
+            if f >= self.n_features {
+                return Err(TracesError::NoLines {
+                    origin: self.origin.clone(),
+                    msg: format!(
+                        "feature {f} does not exist (the file has {} features, 0 to {})",
+                        self.n_features,
+                        self.n_features.saturating_sub(1)
+                    ),
+                });
+            }
+            if !self.traces.iter().any(|t| t.feature == f) {
+                return Err(TracesError::NoLines {
+                    origin: self.origin.clone(),
+                    msg: format!("feature {f} is not a line (it is the map's PDZ)"),
+                });
+            }
+        }
+        self.traces.retain(|t| features.contains(&t.feature));
+        Ok(self)
+    }
+
     /// Check every coordinate (finite; for [`Crs::Degrees`] longitude in [−180°, 360°] and
     /// latitude in [−90°, 90°]), merge repeated consecutive vertices and refuse lines with fewer
     /// than two distinct vertices.
