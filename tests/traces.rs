@@ -471,8 +471,7 @@ fn lon_lat_on_earth_is_geodesic() {
             .unwrap();
     let pdz = gj["features"].as_array().unwrap().last().unwrap();
     assert_eq!(pdz["geometry"]["coordinates"].as_array().unwrap().len(), 33);
-    // read as metres the same file is refused? No: as a plane of degrees it is simply wrong —
-    // the geodesic S is what a map in degrees needs; a flat-degree reading differs by far more
+    // the same file read as metres: degrees taken for metres give absurd lengths
     ok(&riedel(
         d.path(),
         &[
@@ -941,4 +940,86 @@ fn dem_fractures_round_trip_through_traces() {
     );
     let (_, s, _) = traces("m/fractures_longer.geojson", "t2");
     assert!((s - dem_s).abs() < 0.05, "S: traces {s} vs measure {dem_s}");
+}
+
+/// Real data: the shipped GEM clip, two of Table 3's faults (the figures quoted in the README and
+/// docs/traces.md), and the rows go through `riedel invert` unchanged.
+#[test]
+fn gem_clip_segmented_fault_by_fault() {
+    let d = tempfile::tempdir().unwrap();
+    let gem = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/gem/table3_faults.geojson");
+    let gem = gem.to_str().unwrap();
+    let stdout = ok(&riedel(
+        d.path(),
+        &[
+            "traces",
+            gem,
+            "--mode",
+            "segmented",
+            "--tolerance-m",
+            "1000",
+            "--min-segment-m",
+            "5000",
+            "--features",
+            "4,8",
+            "--id",
+            "gem",
+            "--out",
+            "o",
+            "--catalogue-out",
+            "gem.csv",
+            "--quiet",
+        ],
+    ));
+    assert!(
+        stdout.contains("gem_f4 ") && stdout.contains("gem_f8 "),
+        "{stdout}"
+    );
+    let (h, rows) = read_csv(&d.path().join("o/summary.csv"));
+    assert_eq!(rows.len(), 2);
+    let expect = [(51.94e3, 4.0, 12.98e3, 17.2), (27.85e3, 3.0, 9.28e3, 23.9)];
+    for (r, (len, n, lmean, dmean)) in rows.iter().zip(expect) {
+        assert!((col(&h, r, "trace_length_m") - len).abs() < 10.0, "{r:?}");
+        assert_eq!(col(&h, r, "n_segments"), n);
+        assert!((col(&h, r, "length_mean_m") - lmean).abs() < 10.0, "{r:?}");
+        assert!(
+            (col(&h, r, "change_mean_deg") - dmean).abs() < 0.05,
+            "{r:?}"
+        );
+    }
+    let inv = ok(&riedel(
+        d.path(),
+        &[
+            "invert",
+            "--catalogue",
+            "gem.csv",
+            "--out-dir",
+            "inv",
+            "--samples",
+            "2000",
+            "--quiet",
+        ],
+    ));
+    assert!(
+        inv.contains("10.01–23.65") && inv.contains("3.14–7.57"),
+        "{inv}"
+    );
+    // a feature index past the end
+    let e = err(&riedel(
+        d.path(),
+        &[
+            "traces",
+            gem,
+            "--mode",
+            "segmented",
+            "--tolerance-m",
+            "1000",
+            "--features",
+            "99",
+        ],
+    ));
+    assert!(
+        e.contains("feature 99 does not exist (the file has 32 features, 0 to 31)"),
+        "{e}"
+    );
 }

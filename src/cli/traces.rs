@@ -6,8 +6,8 @@
 //! riedel traces set.geojson --sense sinistral --body europa --catalogue-out row.csv --invert
 //! ```
 //! Writes under `--out`: `segments.csv`, `summary.csv`, `traces.geojson`, `map.svg` (and
-//! `catalogue.csv` with `--catalogue-out` elsewhere). Every file is rendered before any is
-//! written, and each is written atomically. docs/traces.md has the method and the conventions.
+//! the `--catalogue-out` file). Every file is rendered before any is written, then all are staged
+//! beside their destinations and moved into place together. docs/traces.md has the method and the conventions.
 
 use std::fs;
 use std::io::Write;
@@ -18,7 +18,6 @@ use clap::{Args, ValueEnum};
 
 use super::Global;
 use crate::inversion::{BandOptions, Catalogue, LawSource, invert_catalogue};
-use crate::io::write_string_atomic;
 use crate::traces::frame::mean_radius_m;
 use crate::traces::output::{self, RowDist, RowMeta};
 use crate::traces::read::FeatureSet;
@@ -306,18 +305,16 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
         }
         _ => None,
     };
-    let mut written = Vec::new();
+    let mut files: Vec<(PathBuf, &str)> = Vec::new();
     if let Some(dir) = &a.out {
         for (f, text) in &rendered.files {
-            let p = dir.join(f);
-            write_string_atomic(&p, text)?;
-            written.push(p);
+            files.push((dir.join(f), text));
         }
     }
     if let (Some(p), Some(text)) = (&a.catalogue_out, &rendered.catalogue) {
-        write_string_atomic(p, text)?;
-        written.push(p.clone());
+        files.push((p.clone(), text));
     }
+    let written = write_staged(&files)?;
     let mut out = std::io::stdout().lock();
     out.write_all(rendered.report.as_bytes())?;
     if let Some(t) = inverted {
@@ -328,6 +325,55 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
         g.info(format!("wrote {}", p.display()));
     }
     Ok(())
+}
+
+/// Write a set of files as one: every file is first written to a temporary file beside its
+/// destination; only when all are written are they renamed into place (a failure removes the
+/// temporaries and leaves every destination as it was).
+fn write_staged(files: &[(PathBuf, &str)]) -> Result<Vec<PathBuf>> {
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let stage = |path: &Path, text: &str| -> Result<PathBuf> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create directory {}", dir.display()))?;
+        let name = path
+            .file_name()
+            .with_context(|| format!("output path {} has no file name", path.display()))?;
+        let tmp = dir.join(format!(
+            ".{}.staged{}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+        Ok(tmp)
+    };
+    for (p, text) in files {
+        match stage(p, text) {
+            Ok(tmp) => staged.push((tmp, p.clone())),
+            Err(e) => {
+                for (tmp, _) in &staged {
+                    let _ = fs::remove_file(tmp);
+                }
+                return Err(e);
+            }
+        }
+    }
+    let mut done = Vec::new();
+    for (tmp, p) in staged {
+        fs::rename(&tmp, &p).with_context(|| {
+            let _ = fs::remove_file(&tmp);
+            format!(
+                "cannot move {} into place as {}",
+                tmp.display(),
+                p.display()
+            )
+        })?;
+        done.push(p);
+    }
+    Ok(done)
 }
 
 fn row_dist(a: &TracesArgs, auto: RowDist) -> RowDist {

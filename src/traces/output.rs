@@ -500,8 +500,9 @@ pub fn map_svg(title: &str, lines: &[MapLine], value_label: &str, north: &str) -
             ));
         }
         s.push_str(&format!(
-            "<text x=\"{cx}\" y=\"{:.1}\">{}</text>\n\
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n\
              <text x=\"{:.1}\" y=\"{:.1}\">{:.1}</text>\n<text x=\"{:.1}\" y=\"{:.1}\">{:.1}</text>\n",
+            cx + 9.0,
             cy - 12.0,
             xml(value_label),
             cx + 24.0,
