@@ -190,7 +190,7 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         ] {
             write_string_atomic(
                 &out.join(name),
-                &fractures_geojson(&meas.measurement, which),
+                &fractures_geojson(&meas.measurement.fractures, which, layer.thickness_m),
             )?;
         }
     }

@@ -15,7 +15,7 @@
 
 use serde_json::{Value, json};
 
-use crate::dem::measure::Measurement;
+use crate::dem::measure::Fracture;
 
 /// Which fractures to write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,11 +26,11 @@ pub enum Which {
     Longer,
 }
 
-/// A GeoJSON FeatureCollection of the fractures (their fitted segments, x0,y0 → x1,y1) with
-/// their properties, and the fault trace x = 0 over the fractures' y extent as the PDZ.
-pub fn fractures_geojson(m: &Measurement, which: Which) -> String {
-    let chosen: Vec<_> = m
-        .fractures
+/// A GeoJSON FeatureCollection of the fitted fractures of a run (their segments, x0,y0 → x1,y1)
+/// with their properties, and the fault trace x = 0 as the PDZ, drawn over the fractures' y extent
+/// plus `pad_m` [m] at each end (the layer thickness T is a good choice).
+pub fn fractures_geojson(fractures: &[Fracture], which: Which, pad_m: f64) -> String {
+    let chosen: Vec<_> = fractures
         .iter()
         .filter(|f| match which {
             Which::Kept => f.kept,
@@ -54,7 +54,7 @@ pub fn fractures_geojson(m: &Measurement, which: Which) -> String {
         hi = hi.max(f.y0_m.max(f.y1_m));
     }
     if lo.is_finite() {
-        let pad = 0.1 * (hi - lo) + m.thickness_m;
+        let pad = 0.1 * (hi - lo) + pad_m;
         features.push(json!({"type": "Feature",
             "properties": {"kind": "pdz", "note": "the fault trace x = 0 of the shear box"},
             "geometry": {"type": "LineString", "coordinates": [[0.0, lo - pad], [0.0, hi + pad]]}}));

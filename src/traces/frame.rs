@@ -11,7 +11,7 @@
 //! projection about the origin: x = d·sin(az), y = d·cos(az), with d and az the geodesic distance
 //! and azimuth from the origin, so every straight line through the origin is a geodesic and
 //! distances along it are exact. Lengths and azimuths of segments are measured on the surface
-//! ([`Frame::distance`], [`Frame::azimuth`]); only the PDZ fit, the projection of the segment
+//! ([`Surface::distance`], [`Surface::azimuth`]); only the PDZ fit, the projection of the segment
 //! centres on the PDZ and the map use the local plane (error in docs/traces.md).
 
 use geo::{Bearing, Destination, Distance, Geodesic, HaversineMeasure, Point};
