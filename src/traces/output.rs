@@ -609,6 +609,7 @@ pub struct CatalogueRow {
 }
 
 impl CatalogueRow {
+    #[allow(clippy::too_many_arguments)]
     fn build(
         meta: &RowMeta,
         location: String,

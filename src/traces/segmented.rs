@@ -152,7 +152,7 @@ pub fn measure_segmented(
     let total = *cum.last().unwrap();
     let mut kept: Vec<usize> = match &opts.breaks {
         Breaks::Tolerance(eps) => {
-            if !(*eps > 0.0) {
+            if eps.is_nan() || *eps <= 0.0 {
                 return Err(invalid(format!("tolerance {eps} m must be > 0")));
             }
             douglas_peucker(&local, *eps)
