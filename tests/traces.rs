@@ -1023,3 +1023,83 @@ fn gem_clip_segmented_fault_by_fault() {
         "{e}"
     );
 }
+
+/// A run that fails leaves the previous outputs as they were; parts of a MultiLineString are
+/// segments; the vertex fit of the PDZ and normal (sd) rows are there when asked for.
+#[test]
+fn failed_run_keeps_earlier_outputs_and_options_work() {
+    let d = tempfile::tempdir().unwrap();
+    let set = echelon_set(
+        Surface::Plane,
+        [0.0, 0.0],
+        5,
+        1000.0,
+        1000.0,
+        &[30.0],
+        90.0,
+        (0.0, 0.3, 0.0),
+        2,
+    );
+    // one MultiLineString feature holding all five segments
+    let fc = serde_json::json!({"type": "FeatureCollection", "features": [{"type": "Feature",
+        "properties": {"name": "array"}, "geometry": {"type": "MultiLineString", "coordinates": set}}]});
+    fs::write(d.path().join("multi.geojson"), fc.to_string()).unwrap();
+    let base = [
+        "traces",
+        "multi.geojson",
+        "--crs-units",
+        "m",
+        "--sense",
+        "dextral",
+    ];
+    let run = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend(extra);
+        riedel(d.path(), &a)
+    };
+    ok(&run(&[
+        "--out",
+        "o",
+        "--row-dist",
+        "sd",
+        "--catalogue-out",
+        "row.csv",
+    ]));
+    let (h, rows) = read_csv(&d.path().join("o/segments.csv"));
+    assert_eq!(rows.len(), 5, "five parts, five segments");
+    assert_eq!(
+        rows[0][h.iter().position(|c| c == "name").unwrap()],
+        "array"
+    );
+    let (ch, c) = read_csv(&d.path().join("row.csv"));
+    assert_eq!(
+        c[0][ch.iter().position(|x| x == "omega_dist").unwrap()],
+        "normal"
+    );
+    assert!(col(&ch, &c[0], "omega_sd_deg") > 0.0);
+    // the vertex fit is tilted toward the segments (11 vertices each, L = S, ω = 30°)
+    ok(&run(&["--pdz-fit", "vertices", "--out", "v"]));
+    let (vh, vr) = read_csv(&d.path().join("v/summary.csv"));
+    let tilt = col(&vh, &vr[0], "pdz_azimuth_deg") - 90.0;
+    assert!(tilt > 0.5 && tilt < 2.0, "vertex-fit tilt {tilt}°");
+    // a failing run (its catalogue path is a directory) writes nothing and keeps o/ as it was
+    let before = fs::read_to_string(d.path().join("o/summary.csv")).unwrap();
+    let e = err(&run(&[
+        "--pdz-azimuth-deg",
+        "80",
+        "--out",
+        "o",
+        "--catalogue-out",
+        "o",
+    ]));
+    assert!(e.contains("o is a directory"), "{e}");
+    assert_eq!(
+        fs::read_to_string(d.path().join("o/summary.csv")).unwrap(),
+        before
+    );
+    let left: Vec<_> = fs::read_dir(d.path().join("o"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 4, "no temporary left: {left:?}");
+}

@@ -331,6 +331,11 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
 /// destination; only when all are written are they renamed into place (a failure removes the
 /// temporaries and leaves every destination as it was).
 fn write_staged(files: &[(PathBuf, &str)]) -> Result<Vec<PathBuf>> {
+    for (p, _) in files {
+        if p.is_dir() {
+            bail!("{} is a directory: cannot write a file there", p.display());
+        }
+    }
     let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
     let stage = |path: &Path, text: &str| -> Result<PathBuf> {
         let dir = match path.parent() {
