@@ -713,6 +713,12 @@ fn bad_inputs_get_clear_errors_and_write_nothing() {
         ),
         ("bad.geojson", "{\"type\": \"Feature".into(), vec!["--crs-units", "m"], "bad.geojson: not valid GeoJSON"),
         (
+            "pdzonly.geojson",
+            r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{"kind":"pdz"},"geometry":{"type":"LineString","coordinates":[[0,0],[0,1000]]}}]}"#.into(),
+            vec!["--crs-units", "m"],
+            "pdzonly.geojson: no line feature to measure (1 feature(s), the only line a PDZ)",
+        ),
+        (
             "one.geojson",
             fc(vec![line("[[0,0],[100,50]]")]),
             vec!["--crs-units", "m"],

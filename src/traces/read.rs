@@ -136,6 +136,15 @@ impl FeatureSet {
     /// than two distinct vertices.
     pub fn validate(mut self, crs: Crs) -> Result<FeatureSet, TracesError> {
         let origin = self.origin.clone();
+        if self.traces.is_empty() {
+            return Err(TracesError::NoLines {
+                origin,
+                msg: format!(
+                    "no line feature to measure ({} feature(s), the only line a PDZ)",
+                    self.n_features
+                ),
+            });
+        }
         let mut vertex_base = std::collections::HashMap::<usize, usize>::new();
         for t in &mut self.traces {
             let base = vertex_base.entry(t.feature).or_insert(0);
