@@ -1109,3 +1109,49 @@ fn failed_run_keeps_earlier_outputs_and_options_work() {
         .collect();
     assert_eq!(left.len(), 4, "no temporary left: {left:?}");
 }
+
+/// A fault mapped in two pieces, given out of order and one reversed: `--one-fault` orders and
+/// orients them and measures the bend between the pieces as one more azimuth change.
+#[test]
+fn one_fault_from_pieces() {
+    let d = tempfile::tempdir().unwrap();
+    let lengths = [12e3, 19e3, 8e3, 21e3, 15e3];
+    let turns = [18.0, -22.0, 15.0, -20.0];
+    let v = zigzag([0.0, 0.0], &lengths, &turns, 0.0, 1);
+    // split at the end of the second straight piece (20 vertices per piece)
+    let a: Vec<[f64; 2]> = v[..=40].to_vec();
+    let mut b: Vec<[f64; 2]> = v[40..].to_vec();
+    b.reverse();
+    write_lines(&d.path().join("pieces.geojson"), &[b, a]);
+    ok(&riedel(
+        d.path(),
+        &[
+            "traces",
+            "pieces.geojson",
+            "--mode",
+            "segmented",
+            "--crs-units",
+            "m",
+            "--tolerance-m",
+            "300",
+            "--one-fault",
+            "--out",
+            "o",
+            "--quiet",
+        ],
+    ));
+    let (h, rows) = read_csv(&d.path().join("o/segments.csv"));
+    assert_eq!(rows.len(), 5);
+    for ((r, l), t) in rows.iter().zip(lengths).zip(turns.iter().chain([&0.0])) {
+        assert!((col(&h, r, "length_m") - l).abs() < 1e-3, "{r:?}");
+        if *t != 0.0 {
+            assert!(
+                (col(&h, r, "azimuth_change_to_next_deg") - t.abs()).abs() < 1e-6,
+                "{r:?}"
+            );
+        }
+    }
+    let (sh, s) = read_csv(&d.path().join("o/summary.csv"));
+    assert_eq!(s.len(), 1);
+    assert!((col(&sh, &s[0], "trace_length_m") - 75e3).abs() < 1e-3);
+}

@@ -23,8 +23,8 @@ use crate::traces::output::{self, RowDist, RowMeta};
 use crate::traces::read::FeatureSet;
 use crate::traces::{
     Breaks, Crs, EchelonMeasurement, EchelonOptions, PdzFit, PdzSpec, SegmentedMeasurement,
-    SegmentedOptions, Sense, SpacingAt, Surface, measure_echelon, measure_segmented, read_geojson,
-    read_shapefile,
+    SegmentedOptions, Sense, SpacingAt, Surface, join_pieces, measure_echelon, measure_segmented,
+    orient_and_order, read_geojson, read_shapefile,
 };
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -130,6 +130,11 @@ pub struct TracesArgs {
     /// Segmented mode: breakpoints at these distances along the trace [m], comma-separated.
     #[arg(long, value_name = "D1,D2,...", value_delimiter = ',')]
     pub breaks_m: Option<Vec<f64>>,
+    /// Segmented mode: the selected features are pieces of one fault (a rupture mapped in
+    /// pieces): ordered along their trend and measured as one, with an azimuth change across each
+    /// step from a piece to the next.
+    #[arg(long)]
+    pub one_fault: bool,
     /// Segmented mode: merge segments shorter than this into a neighbour [m].
     #[arg(long, value_name = "M", default_value_t = 0.0)]
     pub min_segment_m: f64,
@@ -550,20 +555,32 @@ fn segmented(
     if a.sense.is_some() || a.pdz_azimuth_deg.is_some() {
         bail!("--sense and --pdz-azimuth-deg belong to --mode echelon");
     }
+    if a.one_fault && a.breaks_m.is_some() {
+        bail!("--one-fault works with --tolerance-m (breakpoints are along one trace)");
+    }
     let opts = SegmentedOptions {
         breaks,
         min_segment_m: a.min_segment_m,
     };
-    let single = set.traces.len() == 1;
+    let single = set.traces.len() == 1 || a.one_fault;
     let mut ms: Vec<(String, SegmentedMeasurement)> = Vec::new();
-    for t in &set.traces {
-        let m = measure_segmented(t, surface, &opts, &set.origin)?;
-        let fid = if single {
-            id.to_string()
-        } else {
-            output::fault_id(id, &m)
-        };
-        ms.push((fid, m));
+    if a.one_fault {
+        let pieces = orient_and_order(&set.traces, surface);
+        let measured = pieces
+            .iter()
+            .map(|t| measure_segmented(t, surface, &opts, &set.origin))
+            .collect::<Result<Vec<_>, _>>()?;
+        ms.push((id.to_string(), join_pieces(&measured, surface)));
+    } else {
+        for t in &set.traces {
+            let m = measure_segmented(t, surface, &opts, &set.origin)?;
+            let fid = if single {
+                id.to_string()
+            } else {
+                output::fault_id(id, &m)
+            };
+            ms.push((fid, m));
+        }
     }
     let mut rows = Vec::new();
     let mut report = String::new();

@@ -30,7 +30,10 @@ pub use echelon::{
 };
 pub use frame::{Frame, Surface};
 pub use read::{Crs, FeatureSet, Trace, read_geojson, read_shapefile};
-pub use segmented::{Breaks, SegmentedMeasurement, SegmentedOptions, measure_segmented};
+pub use segmented::{
+    Breaks, SegmentedMeasurement, SegmentedOptions, join_pieces, measure_segmented,
+    orient_and_order,
+};
 
 /// Errors of the trace reader and measurements. Messages name the file, the feature index (0-based,
 /// the order of the file) and the value.

@@ -15,6 +15,7 @@
 //!            line j and the start azimuth of line j + 1 at the shared vertex, in [0°, 180°]
 //! ```
 
+use super::echelon::orthogonal_fit;
 use super::frame::{Frame, Surface};
 use super::read::Trace;
 use super::{Stats, TracesError, segments_cross, wrap_pi};
@@ -264,6 +265,93 @@ pub fn measure_segmented(
         change: Stats::of(&changes),
         segments,
     })
+}
+
+/// Several traces of one fault (a rupture mapped in pieces, stepping over from one to the next):
+/// oriented along their common trend (the orthogonal regression through every vertex) and ordered
+/// along it.
+pub fn orient_and_order(traces: &[Trace], surface: Surface) -> Vec<Trace> {
+    let all: Vec<[f64; 2]> = traces
+        .iter()
+        .flat_map(|t| t.coords.iter().cloned())
+        .collect();
+    let frame = Frame::about(surface, &all);
+    let local: Vec<[f64; 2]> = all.iter().map(|p| frame.to_local(*p)).collect();
+    let (az, _, _) = orthogonal_fit(&local);
+    let u = [az.sin(), az.cos()];
+    let along = |p: [f64; 2]| {
+        let q = frame.to_local(p);
+        q[0] * u[0] + q[1] * u[1]
+    };
+    let mut v: Vec<(f64, Trace)> = traces
+        .iter()
+        .map(|t| {
+            let mut t = t.clone();
+            if along(*t.coords.last().unwrap()) < along(t.coords[0]) {
+                t.coords.reverse();
+            }
+            let c = Surface::Plane.centroid(
+                &t.coords
+                    .iter()
+                    .map(|p| frame.to_local(*p))
+                    .collect::<Vec<_>>(),
+            );
+            (c[0] * u[0] + c[1] * u[1], t)
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.into_iter().map(|x| x.1).collect()
+}
+
+/// One fault from the measurements of its pieces, in order ([`orient_and_order`]): the segments of
+/// every piece, lengths pooled, and the azimuth changes within the pieces plus one across each
+/// step from a piece to the next (the end azimuth of the last segment against the start azimuth of
+/// the next piece's first segment). Distances along the fault add the pieces' lengths (the gaps
+/// and overlaps of the steps are not counted).
+pub fn join_pieces(pieces: &[SegmentedMeasurement], surface: Surface) -> SegmentedMeasurement {
+    let mut segments = Vec::new();
+    let mut offset = 0.0;
+    for (k, m) in pieces.iter().enumerate() {
+        for s in &m.segments {
+            let mut s = s.clone();
+            s.start_m += offset;
+            s.end_m += offset;
+            segments.push(s);
+        }
+        offset += m.length_m;
+        if let Some(next) = pieces.get(k + 1) {
+            let last = segments.last_mut().expect("a piece has a segment");
+            let a = last.coords[0];
+            let b = *last.coords.last().unwrap();
+            let end_az = match surface {
+                Surface::Plane => surface.azimuth(a, b),
+                _ => surface.azimuth(b, a) + std::f64::consts::PI,
+            };
+            let n0 = &next.segments[0].coords;
+            let start_az = surface.azimuth(n0[0], *n0.last().unwrap());
+            last.change_to_next = Some(wrap_pi(start_az - end_az).abs());
+        }
+    }
+    let coords: Vec<[f64; 2]> = pieces
+        .iter()
+        .flat_map(|m| m.trace.coords.iter().cloned())
+        .collect();
+    let first = &pieces[0].trace;
+    let lengths: Vec<f64> = segments.iter().map(|s| s.length_m).collect();
+    let changes: Vec<f64> = segments.iter().filter_map(|s| s.change_to_next).collect();
+    SegmentedMeasurement {
+        trace: Trace {
+            feature: first.feature,
+            part: 0,
+            name: first.name.clone(),
+            coords: coords.clone(),
+        },
+        frame: Frame::about(surface, &coords),
+        length_m: offset,
+        length: Stats::of(&lengths).expect("segments"),
+        change: Stats::of(&changes),
+        segments,
+    }
 }
 
 #[cfg(test)]
