@@ -49,10 +49,24 @@ mod gauss_newton {
         ArctanLaw::from_array([q[0], q[1], q[2], q[3]])
     }
 
+    /// As the old `LawProblem`: a non-finite parameter is an error (without it the line search
+    /// loops for ever on NaN costs).
+    fn check(q: &DVector<f64>) -> Result<(), Error> {
+        if q.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(argmin::core::ArgminError::InvalidParameter {
+                text: "non-finite parameters".into(),
+            }
+            .into())
+        }
+    }
+
     impl Operator for P<'_> {
         type Param = DVector<f64>;
         type Output = DVector<f64>;
         fn apply(&self, q: &DVector<f64>) -> Result<DVector<f64>, Error> {
+            check(q)?;
             let l = law(q);
             Ok(DVector::from_iterator(
                 self.w.len(),
@@ -65,6 +79,7 @@ mod gauss_newton {
         type Param = DVector<f64>;
         type Jacobian = DMatrix<f64>;
         fn jacobian(&self, q: &DVector<f64>) -> Result<DMatrix<f64>, Error> {
+            check(q)?;
             let l = law(q);
             let mut j = DMatrix::zeros(self.w.len(), 4);
             for (i, w) in self.w.iter().enumerate() {
@@ -191,8 +206,10 @@ fn benches(c: &mut Criterion) {
 
     // Same minima? Both solvers on every resample, from the main fit.
     let (mut same, mut lm_lower, mut gn_lower, mut edge, mut gn_failed) = (0, 0, 0, 0, 0);
+    let mut lm_not_converged = 0;
     for (w, y) in &resamples {
         let lm = solve(w, y, &[], &opts, fit.params).unwrap();
+        lm_not_converged += usize::from(!lm.converged);
         let Some((gp, grss)) = gauss_newton::solve(w, y, fit.params) else {
             gn_failed += 1;
             continue;
@@ -209,7 +226,9 @@ fn benches(c: &mut Criterion) {
     }
     eprintln!(
         "minima on {REPLICATES} resamples, LM vs Gauss-Newton+LS: same to 1e-6 (relative RSS) {same}, \
-         LM lower {lm_lower}, GN lower {gn_lower}, at the edge in either {edge}, GN failed {gn_failed}"
+         LM lower {lm_lower}, GN lower {gn_lower}, at the edge in either {edge}, GN failed {gn_failed}; \
+         LM not converged in {} iterations {lm_not_converged}",
+        opts.max_iters
     );
 
     let mut g = c.benchmark_group("fit");
