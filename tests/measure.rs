@@ -89,10 +89,7 @@ fn dbscan() -> MeasureOptions {
 }
 
 fn layer() -> Layer {
-    Layer {
-        top_z_m: TOP,
-        thickness_m: T,
-    }
+    Layer::new(TOP, T)
 }
 
 #[test]
@@ -245,10 +242,7 @@ fn options_are_validated_and_read_from_toml() {
             .to_string()
             .contains("factors = 0")
     );
-    let bad_layer = Layer {
-        top_z_m: 0.0,
-        thickness_m: 0.0,
-    };
+    let bad_layer = Layer::new(0.0, 0.0);
     assert!(measure(&[], &bad_layer, &dbscan()).is_err());
 }
 

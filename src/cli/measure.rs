@@ -16,7 +16,7 @@ use clap::Args;
 use super::Global;
 use crate::dem::CrackEvent;
 use crate::dem::experiment::shear_box::{self, RunMeasurement};
-use crate::dem::measure::{Layer, MeasureOptions};
+use crate::dem::measure::{BoxExtent, Layer, MeasureOptions};
 use crate::io::write_string_atomic;
 use crate::report::topview::{TopView, topview_svg};
 
@@ -111,15 +111,18 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let text =
             std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
         let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
-        let layer = Layer {
-            top_z_m: top,
-            thickness_m: t,
-        };
+        // The file does not give the box: its walls are taken at the cracks' extent.
+        let (lo, hi) = extent(&cracks);
+        let layer = Layer::new(top, t).with_extent(BoxExtent {
+            x_min_m: lo[0],
+            x_max_m: hi[0],
+            y_min_m: lo[1],
+            y_max_m: hi[1],
+        });
         let opts = options(&a, None)?;
         // a Yade file carries no offset: every crack is used
         let m =
             shear_box::measure_run(&cracks, layer, f64::NEG_INFINITY, 1.0, f64::INFINITY, &opts)?;
-        let (lo, hi) = extent(&cracks);
         let out = a
             .out
             .clone()
@@ -135,18 +138,31 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
                 .with_context(|| format!("cannot read {}", sp.display()))?,
         )
         .with_context(|| format!("{} is not JSON", sp.display()))?;
-        let layer = Layer {
-            top_z_m: num(&sum, &["setup", "top_z_m"], &sp)?,
-            thickness_m: num(&sum, &["setup", "thickness_m"], &sp)?,
+        let corner = |name: &str| -> Result<[f64; 2]> {
+            let c = |k: usize| {
+                sum["setup"][name][k]
+                    .as_f64()
+                    .with_context(|| format!("{}: setup.{name}[{k}] is not a number", sp.display()))
+            };
+            Ok([c(0)?, c(1)?])
         };
+        let (lo, hi) = (corner("lower_m")?, corner("upper_m")?);
+        let layer = Layer::new(
+            num(&sum, &["setup", "top_z_m"], &sp)?,
+            num(&sum, &["setup", "thickness_m"], &sp)?,
+        )
+        .with_extent(BoxExtent {
+            x_min_m: lo[0],
+            x_max_m: hi[0],
+            y_min_m: lo[1],
+            y_max_m: hi[1],
+        });
         let start = num(&sum, &["result", "drive_start_s"], &sp)?;
         let speed = num(&sum, &["spec", "speed_m_s"], &sp)?;
         let at = match a.at_offset_m {
             Some(o) => o,
             None => num(&sum, &["measurement", "at_offset_m"], &sp)?,
         };
-        let lo = [0, 1].map(|k| sum["setup"]["lower_m"][k].as_f64().unwrap_or(f64::NAN));
-        let hi = [0, 1].map(|k| sum["setup"]["upper_m"][k].as_f64().unwrap_or(f64::NAN));
         let cracks = super::sim::cracks_file::read(dir)?;
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;

@@ -9,7 +9,8 @@ use plotters::prelude::*;
 
 use super::PlotError;
 use crate::dem::cracks::{CrackEvent, CrackKind};
-use crate::dem::measure::Measurement;
+use crate::dem::measure::track::OffsetSets;
+use crate::dem::measure::{Measurement, Region};
 
 const FIG: &str = "topview.svg";
 
@@ -19,6 +20,11 @@ pub const TENSILE_RGB: (u8, u8, u8) = (210, 30, 30);
 pub const SHEAR_RGB: (u8, u8, u8) = (30, 70, 210);
 /// Colour of the fitted fracture segments (green), also their SVG `stroke` (`#148C3C`).
 pub const FRACTURE_RGB: (u8, u8, u8) = (20, 140, 60);
+/// Colour of the longer fractures of a tracked set (purple), their SVG `stroke` (`#8C14B4`).
+pub const LONGER_RGB: (u8, u8, u8) = (140, 20, 180);
+/// Colour of the zones no measurement uses (outside the band, the walls' margins), drawn at
+/// 25 % opacity over the cracks.
+pub const EXCLUDED_RGB: (u8, u8, u8) = (120, 120, 120);
 
 const MAX_PLOT_W: f64 = 720.0;
 const MAX_PLOT_H: f64 = 900.0;
@@ -51,6 +57,20 @@ pub struct TopView {
     pub notch_y_max_m: f64,
     /// Draw the cracks below the slab as faint grey dots.
     pub show_deep: bool,
+    /// The measured region: everything of the box outside it is shaded as excluded.
+    pub measured: Option<Region>,
+}
+
+/// What is drawn over the cracks.
+#[derive(Debug, Clone, Copy)]
+pub enum Overlay<'a> {
+    /// Nothing but the cracks.
+    None,
+    /// A measurement's kept fractures (the longer ones thicker) and its ω, S, S/T.
+    Measurement(&'a Measurement),
+    /// The tracked sets at one offset: every fracture thin, the longer ones thick in
+    /// [`LONGER_RGB`], arrested ones dashed; both sets' ω, S, S/T. The thickness T [m].
+    Tracked(&'a OffsetSets, f64),
 }
 
 impl TopView {
@@ -74,6 +94,15 @@ impl TopView {
             notch_y_min_m: y_m.0,
             notch_y_max_m: y_m.1,
             show_deep: false,
+            measured: None,
+        }
+    }
+
+    /// The same view with the zones outside `region` shaded.
+    pub fn with_measured(self, region: Region) -> Self {
+        TopView {
+            measured: Some(region),
+            ..self
         }
     }
 
@@ -120,9 +149,23 @@ pub fn topview_svg(
     measurement: Option<&Measurement>,
     title: &str,
 ) -> Result<String, PlotError> {
+    let overlay = match measurement {
+        Some(m) => Overlay::Measurement(m),
+        None => Overlay::None,
+    };
+    topview_overlay_svg(cracks, view, overlay, title)
+}
+
+/// Render the top view with any [`Overlay`].
+pub fn topview_overlay_svg(
+    cracks: &[CrackEvent],
+    view: &TopView,
+    overlay: Overlay,
+    title: &str,
+) -> Result<String, PlotError> {
     view.check().map_err(|m| PlotError::new(FIG, m))?;
     let mut buf = String::new();
-    draw(&mut buf, cracks, view, measurement, title).map_err(|e| PlotError::new(FIG, e))?;
+    draw(&mut buf, cracks, view, overlay, title).map_err(|e| PlotError::new(FIG, e))?;
     Ok(buf)
 }
 
@@ -163,9 +206,13 @@ fn draw<'a>(
     buf: &'a mut String,
     cracks: &[CrackEvent],
     view: &TopView,
-    m: Option<&Measurement>,
+    overlay: Overlay,
     title: &str,
 ) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    let m = match overlay {
+        Overlay::Measurement(m) => Some(m),
+        _ => None,
+    };
     let dx = view.x_max_m - view.x_min_m;
     let dy = view.y_max_m - view.y_min_m;
     let scale = (MAX_PLOT_W / dx).min(MAX_PLOT_H / dy);
@@ -233,6 +280,27 @@ fn draw<'a>(
         )?;
     }
 
+    // The zones no measurement uses, shaded over the cracks.
+    if let Some(r) = view.measured {
+        let (x0, x1) = (view.x_min_m, view.x_max_m);
+        let (y0, y1) = (view.y_min_m, view.y_max_m);
+        let (rx0, rx1) = (r.x_min_m.clamp(x0, x1), r.x_max_m.clamp(x0, x1));
+        let (ry0, ry1) = (r.y_min_m.clamp(y0, y1), r.y_max_m.clamp(y0, y1));
+        let shade = rgb(EXCLUDED_RGB).mix(0.25).filled();
+        let rects = [
+            [(x0, y0), (rx0, y1)],
+            [(rx1, y0), (x1, y1)],
+            [(rx0, y0), (rx1, ry0)],
+            [(rx0, ry1), (rx1, y1)],
+        ];
+        chart.draw_series(
+            rects
+                .into_iter()
+                .filter(|[a, b]| b.0 > a.0 && b.1 > a.1)
+                .map(|c| Rectangle::new(c, shade)),
+        )?;
+    }
+
     // The fault trace (notch), dashed.
     chart.draw_series(DashedLineSeries::new(
         [(0.0, view.notch_y_min_m), (0.0, view.notch_y_max_m)],
@@ -251,6 +319,28 @@ fn draw<'a>(
                 green.stroke_width(w),
             )
         }))?;
+    }
+
+    // Tracked sets: every fracture thin green (arrested ones dashed), the longer thick purple.
+    if let Overlay::Tracked(sets, _) = overlay {
+        let purple = rgb(LONGER_RGB);
+        for x in &sets.fractures {
+            let f = &x.fracture;
+            let pts = [(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)];
+            if x.longer {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    pts.to_vec(),
+                    purple.stroke_width(4),
+                )))?;
+            } else if x.arrested {
+                chart.draw_series(DashedLineSeries::new(pts, 6, 4, green.stroke_width(2)))?;
+            } else {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    pts.to_vec(),
+                    green.stroke_width(2),
+                )))?;
+            }
+        }
     }
 
     // Scale bar of length T, lower right inside the plot.
@@ -311,10 +401,34 @@ fn draw<'a>(
     line(&mut y);
     panel.draw(&Rectangle::new([(8, y - 2), (28, y + 2)], green.filled()))?;
     panel.draw(&Text::new(
-        "fitted fracture (thick: spacing)",
+        if matches!(overlay, Overlay::Tracked(..)) {
+            "fracture (dashed: arrested)"
+        } else {
+            "fitted fracture (thick: spacing)"
+        },
         (32, y - 7),
         font.clone(),
     ))?;
+    if matches!(overlay, Overlay::Tracked(..)) {
+        line(&mut y);
+        panel.draw(&Rectangle::new(
+            [(8, y - 2), (28, y + 2)],
+            rgb(LONGER_RGB).filled(),
+        ))?;
+        panel.draw(&Text::new("longer fracture", (32, y - 7), font.clone()))?;
+    }
+    if view.measured.is_some() {
+        line(&mut y);
+        panel.draw(&Rectangle::new(
+            [(8, y - 6), (28, y + 6)],
+            rgb(EXCLUDED_RGB).mix(0.25).filled(),
+        ))?;
+        panel.draw(&Text::new(
+            "not measured: walls' margins, outside the band",
+            (32, y - 7),
+            font.clone(),
+        ))?;
+    }
     line(&mut y);
     panel.draw(&Text::new(
         format!(
@@ -382,6 +496,42 @@ fn draw<'a>(
             panel.draw(&Text::new(r, (8, y - 7), font.clone()))?;
         }
     }
+    if let Overlay::Tracked(sets, t) = overlay {
+        y += 14;
+        let set_rows = |name: &str, st: &crate::dem::measure::track::SetStats| {
+            [
+                format!(
+                    "{name}: {} fractures, ω = {} ± {}°",
+                    st.n,
+                    opt(st.omega_mean_deg, 1),
+                    opt(st.omega_sd_deg, 1)
+                ),
+                format!(
+                    "   S = {} m, S/T = {} ± {}",
+                    pm(st.spacing_mean_m, st.spacing_sd_m),
+                    opt(st.s_over_t_mean, 2),
+                    opt(st.s_over_t_sd, 2)
+                ),
+            ]
+        };
+        let mut rows: Vec<String> = Vec::new();
+        rows.extend(set_rows("longer", &sets.longer));
+        rows.extend(set_rows("all", &sets.all));
+        rows.push(format!(
+            "{} arrested; {} between successive longer",
+            sets.n_arrested,
+            opt(sets.between_mean, 1)
+        ));
+        rows.push(format!(
+            "P-shear links: {}; T = {} m",
+            sets.n_p_links,
+            sig(t)
+        ));
+        for r in rows {
+            line(&mut y);
+            panel.draw(&Text::new(r, (8, y - 7), font.clone()))?;
+        }
+    }
     root.present()?;
     Ok(())
 }
@@ -439,10 +589,7 @@ mod tests {
     #[test]
     fn svg_is_xml_with_segments_and_legend() {
         let cracks = field();
-        let layer = Layer {
-            top_z_m: 10.0,
-            thickness_m: 10.0,
-        };
+        let layer = Layer::new(10.0, 10.0);
         // DBSCAN: 2.5 periods are too few for the spectral method (S_max = half the y-extent).
         let opts = MeasureOptions {
             method: crate::dem::measure::MeasureMethod::Dbscan,

@@ -11,11 +11,12 @@ use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, 
 use crate::cli::Global;
 use crate::dataset::{self, Material, Method, Record};
 use crate::dem::experiment::shear_box::{
-    self, Progress, RunMeasurement, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
+    self, Progress, RunMeasurement, Series, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
 };
+use crate::dem::measure::track::LongerSetSummary;
 use crate::dem::{CrackEvent, Sim};
 use crate::io::{write_atomic, write_string_atomic};
-use crate::report::topview::{TopView, topview_svg};
+use crate::report::topview::{Overlay, TopView, topview_overlay_svg, topview_svg};
 
 /// `summary.json` of a shear-box run.
 #[derive(Debug, Clone, Serialize)]
@@ -31,6 +32,10 @@ pub struct ShearBoxSummary {
     pub result: ShearBoxResult,
     /// ω, S and S/T of the first-generation surface fractures.
     pub measurement: RunMeasurement,
+    /// The longer fractures followed through `measure_series.csv`'s offsets: the mature set's
+    /// ω, S, S/T and where it was taken, the P-shear link; `None` when no offset had two
+    /// longer fractures.
+    pub longer_set: Option<LongerSetSummary>,
     /// SHA-256 of the config text, first 16 hex digits.
     pub config_sha256: String,
     /// Why the point was not added to the dataset, if it was not.
@@ -75,6 +80,7 @@ pub fn run_config(
             setup,
             result,
             measurement,
+            longer_set: None,
             config_sha256: String::new(),
             dataset_note: None,
         },
@@ -194,8 +200,43 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
         s.top_z_m,
         m.measurement.slab_m,
         s.thickness_m,
-    );
+    )
+    .with_measured(m.measurement.region);
     Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
+}
+
+/// The top view of the tracked sets at offset index `k` of `series`: every fracture, the
+/// longer ones apart, the arrested ones dashed.
+pub fn topview_longer(
+    sum: &ShearBoxSummary,
+    cracks: &[CrackEvent],
+    series: &Series,
+    k: usize,
+    title: &str,
+) -> Result<String> {
+    let s = &sum.setup;
+    let sets = &series.tracking.offsets[k];
+    let m = &series.measurements[k];
+    let early = shear_box::cracks_until(
+        cracks,
+        sum.result.drive_start_s,
+        sum.spec.speed_m_s,
+        sets.offset_m,
+    );
+    let view = TopView::of_box(
+        (s.lower_m[0], s.upper_m[0]),
+        (s.lower_m[1], s.upper_m[1]),
+        s.top_z_m,
+        m.slab_m,
+        s.thickness_m,
+    )
+    .with_measured(m.region);
+    Ok(topview_overlay_svg(
+        &early,
+        &view,
+        Overlay::Tracked(sets, s.thickness_m),
+        title,
+    )?)
 }
 
 /// First 16 hex digits of the SHA-256 of the config file.
@@ -232,12 +273,40 @@ pub fn finish(
         &offsets,
         &cfg.measure,
     )?;
-    write_atomic(&out.join("measure_series.csv"), &csv_bytes(series.iter())?)?;
+    write_atomic(
+        &out.join("measure_series.csv"),
+        &csv_bytes(series.rows.iter())?,
+    )?;
+    write_atomic(
+        &out.join("fracture_tracks.csv"),
+        &csv_bytes(series.tracking.rows().iter())?,
+    )?;
     let title = format!(
         "{stem}: cracks up to offset {:.2} % of T, top slab",
         100.0 * summary.measurement.at_offset_over_t
     );
     write_string_atomic(&out.join("topview.svg"), &topview(summary, cracks, &title)?)?;
+    summary.longer_set = series.tracking.summary(summary.setup.thickness_m);
+    let longer_svg = out.join("topview_longer.svg");
+    if let Some(k) = series.tracking.chosen_index() {
+        let ls = summary.longer_set.as_ref();
+        let title = format!(
+            "{stem}: longer fractures at offset {:.2} % of T ({})",
+            100.0 * series.tracking.offsets[k].offset_over_t,
+            if ls.is_some_and(|l| l.mature) {
+                "mature"
+            } else {
+                "not mature"
+            }
+        );
+        write_string_atomic(
+            &longer_svg,
+            &topview_longer(summary, cracks, &series, k, &title)?,
+        )?;
+    } else if longer_svg.exists() {
+        std::fs::remove_file(&longer_svg)
+            .with_context(|| format!("cannot remove the stale {}", longer_svg.display()))?;
+    }
     summary.dataset_note = None;
     if let Some(path) = dataset {
         match dataset_record(summary, stem) {
@@ -267,6 +336,10 @@ pub fn finish(
     g.info(format!(
         "{stem}: {}",
         crate::cli::measure::summary_line(&summary.measurement)
+    ));
+    g.info(format!(
+        "{stem}: {}",
+        longer_line(summary.longer_set.as_ref())
     ));
     Ok(())
 }
@@ -334,6 +407,7 @@ pub fn remeasure(
         setup: stored.setup,
         result: stored.result,
         measurement,
+        longer_set: None,
         config_sha256: config_sha256(config)?,
         dataset_note: None,
     };
@@ -417,4 +491,32 @@ pub fn run_and_write(
         out.display()
     ));
     Ok(summary)
+}
+
+/// One line on the longer set: where it was taken, its ω, S/T, the P-shear link.
+pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
+    let Some(l) = l else {
+        return "longer set: no offset with two longer fractures".into();
+    };
+    let f = |v: Option<f64>, d: usize| {
+        v.map(|x| format!("{x:.d$}"))
+            .unwrap_or_else(|| "n/a".into())
+    };
+    format!(
+        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {} between successive longer ({} arrested); P-shears link Riedels {}",
+        if l.mature { "mature" } else { "NOT mature" },
+        l.at_offset_over_t,
+        l.longer.n,
+        f(l.longer.omega_mean_deg, 1),
+        f(l.longer.omega_sd_deg, 1),
+        f(l.longer.s_over_t_mean, 2),
+        f(l.longer.s_over_t_sd, 2),
+        l.all.n,
+        f(l.all.s_over_t_mean, 2),
+        f(l.between_mean, 1),
+        f(l.between_arrested_fraction.map(|x| 100.0 * x), 0) + " %",
+        l.p_link_offset_over_t
+            .map(|o| format!("from offset {o:.3} T"))
+            .unwrap_or_else(|| "nowhere in the series".into())
+    )
 }

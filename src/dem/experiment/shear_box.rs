@@ -28,8 +28,10 @@ use crate::dataset::Mode;
 use crate::dem::cracks::CrackEvent;
 use crate::dem::error::{DemError, positive};
 use crate::dem::math::V3;
+use crate::dem::measure::track::{Snapshot, Tracking, track};
 use crate::dem::measure::{
-    DEFAULT_LINK_FACTORS, Layer, MeasureOptions, Measurement, Stability, measure, measure_stability,
+    BoxExtent, DEFAULT_LINK_FACTORS, Layer, MeasureOptions, Measurement, Stability, measure,
+    measure_stability,
 };
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::particles::GroupMotion;
@@ -487,10 +489,12 @@ pub struct RunMeasurement {
 
 /// The measured layer of a box: its top surface and thickness.
 pub fn layer_of(setup: &ShearBoxSetup) -> Layer {
-    Layer {
-        top_z_m: setup.top_z_m,
-        thickness_m: setup.thickness_m,
-    }
+    Layer::new(setup.top_z_m, setup.thickness_m).with_extent(BoxExtent {
+        x_min_m: setup.lower_m[0],
+        x_max_m: setup.upper_m[0],
+        y_min_m: setup.lower_m[1],
+        y_max_m: setup.upper_m[1],
+    })
 }
 
 /// The cracks of `cracks` formed up to offset `at_offset_m` [m] of a drive that started at
@@ -532,7 +536,9 @@ pub fn measure_run(
     })
 }
 
-/// One row of `measure_series.csv`: the measurement repeated at increasing offsets.
+/// One row of `measure_series.csv`: the measurement repeated at increasing offsets, the first
+/// generation's (as the run's measurement) and both tracked sets (all fractures, the longer
+/// ones; [`crate::dem::measure::track`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SeriesRow {
     /// Offset up to which cracks are used [m].
@@ -541,7 +547,7 @@ pub struct SeriesRow {
     pub offset_over_t: f64,
     /// Cracks selected in the slab and band [-].
     pub n_cracks_used: usize,
-    /// Fractures kept [-].
+    /// Fractures kept (first generation: the measurement's own) [-].
     pub n_fractures: usize,
     /// Mean ω [deg].
     pub omega_mean_deg: Option<f64>,
@@ -553,9 +559,61 @@ pub struct SeriesRow {
     pub s_over_t_mean: Option<f64>,
     /// sd of S/T [-].
     pub s_over_t_sd: Option<f64>,
+    /// The spectral peak's harmonic (1: the grid's maximum; k: S = k × its spacing) [-].
+    pub harmonic: Option<u32>,
+    /// All fractures (the finest comb) [-].
+    pub n_all: usize,
+    /// Their mean ω [deg].
+    pub omega_all_deg: Option<f64>,
+    /// sd of their ω [deg].
+    pub omega_all_sd_deg: Option<f64>,
+    /// Mean spacing of successive ones (dominant sense) [m].
+    pub s_all_m: Option<f64>,
+    /// sd of those spacings [m].
+    pub s_all_sd_m: Option<f64>,
+    /// Mean S/T [-].
+    pub s_over_t_all: Option<f64>,
+    /// sd of S/T [-].
+    pub s_over_t_all_sd: Option<f64>,
+    /// The longer fractures [-].
+    pub n_longer: usize,
+    /// Their mean ω [deg].
+    pub omega_longer_deg: Option<f64>,
+    /// sd of their ω [deg].
+    pub omega_longer_sd_deg: Option<f64>,
+    /// Mean spacing of successive longer ones [m].
+    pub s_longer_m: Option<f64>,
+    /// sd of those spacings [m].
+    pub s_longer_sd_m: Option<f64>,
+    /// Mean S/T [-].
+    pub s_over_t_longer: Option<f64>,
+    /// sd of S/T [-].
+    pub s_over_t_longer_sd: Option<f64>,
+    /// Arrested fractures of the all set [-].
+    pub n_arrested: usize,
+    /// Mean count of all-set fractures between successive longer ones [-].
+    pub between_mean: Option<f64>,
+    /// Of those, the fraction arrested [-].
+    pub between_arrested_fraction: Option<f64>,
+    /// Successive longer fractures linked by P-shears [-].
+    pub n_p_links: usize,
+    /// The longer set is mature from this offset on (the summary's set is taken here).
+    pub longer_mature_here: bool,
 }
 
-/// The measurement at each of `offsets_m` [m] (how ω and S evolve as the offset grows).
+/// The series of measurements and the tracking through it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// One row per offset.
+    pub rows: Vec<SeriesRow>,
+    /// The fractures followed through the offsets.
+    pub tracking: Tracking,
+    /// The first-generation measurement at each offset (its fractures for the top views).
+    pub measurements: Vec<Measurement>,
+}
+
+/// The measurement at each of `offsets_m` [m] (increasing; how ω and S evolve as the offset
+/// grows), and the fractures followed through them.
 pub fn measure_series(
     cracks: &[CrackEvent],
     layer: Layer,
@@ -563,15 +621,38 @@ pub fn measure_series(
     speed_m_s: f64,
     offsets_m: &[f64],
     opts: &MeasureOptions,
-) -> Result<Vec<SeriesRow>, DemError> {
-    offsets_m
+) -> Result<Series, DemError> {
+    let mut snaps = Vec::with_capacity(offsets_m.len());
+    for &o in offsets_m {
+        let t_end = drive_start_s + o / (2.0 * speed_m_s);
+        let idx: Vec<usize> = (0..cracks.len())
+            .filter(|&k| cracks[k].time_s <= t_end * (1.0 + 1e-12))
+            .collect();
+        let early: Vec<CrackEvent> = idx.iter().map(|&k| cracks[k]).collect();
+        let mut m = measure(&early, &layer, opts)?;
+        for mem in m.all_members.iter_mut() {
+            for i in mem.iter_mut() {
+                *i = idx[*i];
+            }
+        }
+        snaps.push(Snapshot {
+            offset_m: o,
+            crack_idx: idx,
+            measurement: m,
+        });
+    }
+    let tracking = track(cracks, &snaps, &layer, opts);
+    let chosen = tracking.mature_index;
+    let rows = snaps
         .iter()
-        .map(|&o| {
-            let early = cracks_until(cracks, drive_start_s, speed_m_s, o);
-            let m = measure(&early, &layer, opts)?;
-            Ok(SeriesRow {
-                offset_m: o,
-                offset_over_t: o / layer.thickness_m,
+        .zip(&tracking.offsets)
+        .enumerate()
+        .map(|(k, (snap, sets))| {
+            let m = &snap.measurement;
+            let (a, l) = (&sets.all, &sets.longer);
+            SeriesRow {
+                offset_m: snap.offset_m,
+                offset_over_t: snap.offset_m / layer.thickness_m,
                 n_cracks_used: m.n_cracks_used,
                 n_fractures: m.n_fractures,
                 omega_mean_deg: m.omega_mean_deg,
@@ -579,9 +660,34 @@ pub fn measure_series(
                 spacing_mean_m: m.spacing_mean_m,
                 s_over_t_mean: m.s_over_t_mean,
                 s_over_t_sd: m.s_over_t_sd,
-            })
+                harmonic: m.spectral.as_ref().map(|p| p.harmonic),
+                n_all: a.n,
+                omega_all_deg: a.omega_mean_deg,
+                omega_all_sd_deg: a.omega_sd_deg,
+                s_all_m: a.spacing_mean_m,
+                s_all_sd_m: a.spacing_sd_m,
+                s_over_t_all: a.s_over_t_mean,
+                s_over_t_all_sd: a.s_over_t_sd,
+                n_longer: l.n,
+                omega_longer_deg: l.omega_mean_deg,
+                omega_longer_sd_deg: l.omega_sd_deg,
+                s_longer_m: l.spacing_mean_m,
+                s_longer_sd_m: l.spacing_sd_m,
+                s_over_t_longer: l.s_over_t_mean,
+                s_over_t_longer_sd: l.s_over_t_sd,
+                n_arrested: sets.n_arrested,
+                between_mean: sets.between_mean,
+                between_arrested_fraction: sets.between_arrested_fraction,
+                n_p_links: sets.n_p_links,
+                longer_mature_here: chosen == Some(k),
+            }
         })
-        .collect()
+        .collect();
+    Ok(Series {
+        rows,
+        tracking,
+        measurements: snaps.into_iter().map(|s| s.measurement).collect(),
+    })
 }
 
 /// A generated shear-box packing (`[packing.shear_box]`): the paper's box proportions and a

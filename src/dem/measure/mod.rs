@@ -33,6 +33,7 @@
 
 pub mod dbscan;
 pub mod spectral;
+pub mod track;
 
 use serde::{Deserialize, Serialize};
 
@@ -48,6 +49,13 @@ pub const DEFAULT_BAND_FRACTION: f64 = 1.5;
 pub const DEFAULT_LINK_FACTOR: f64 = 2.0;
 /// Default minimum fracture length as a fraction of T [-].
 pub const DEFAULT_MIN_LENGTH_FRACTION: f64 = 0.5;
+/// Default margin kept clear of the driven end walls (y = ±L/2) as a fraction of T [-].
+pub const DEFAULT_END_MARGIN_FRACTION: f64 = 1.0;
+/// Default margin kept clear of the driven side walls (x = ±W/2) as a fraction of T [-].
+pub const DEFAULT_SIDE_MARGIN_FRACTION: f64 = 0.5;
+/// Quantile of the cracks along a fracture's axis from which its trace length is read
+/// ([`Fracture::trace_length_m`]): the central 80 % [-].
+pub const TRACE_QUANTILE: f64 = 0.1;
 /// Below this |ω| a fracture is taken as parallel to the fault: its crossing of x = 0 is not
 /// defined and it takes no part in the spacing [deg].
 pub const MIN_CROSSING_DEG: f64 = 5.0;
@@ -63,6 +71,21 @@ pub enum MeasureMethod {
     Dbscan,
 }
 
+/// The horizontal extent of the box whose cracks are measured: its driven walls are the
+/// faces x = x_min, x_max (side walls) and y = y_min, y_max (end walls).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxExtent {
+    /// Smallest x of the box [m].
+    pub x_min_m: f64,
+    /// Largest x of the box [m].
+    pub x_max_m: f64,
+    /// Smallest y of the box (an end wall) [m].
+    pub y_min_m: f64,
+    /// Largest y of the box (the other end wall) [m].
+    pub y_max_m: f64,
+}
+
 /// The layer whose surface is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -71,6 +94,11 @@ pub struct Layer {
     pub top_z_m: f64,
     /// Thickness T of the brittle layer [m].
     pub thickness_m: f64,
+    /// The box's horizontal extent, whose walls the measurement keeps clear of
+    /// ([`MeasureOptions::end_margin_m`], [`MeasureOptions::side_margin_m`]); `None`: no wall
+    /// is known and no margin applies (synthetic fields).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extent: Option<BoxExtent>,
 }
 
 impl Layer {
@@ -83,7 +111,42 @@ impl Layer {
                 "must be finite",
             ));
         }
-        positive("layer.thickness_m", self.thickness_m)
+        positive("layer.thickness_m", self.thickness_m)?;
+        if let Some(e) = &self.extent
+            && !(e.x_min_m.is_finite()
+                && e.x_max_m.is_finite()
+                && e.y_min_m.is_finite()
+                && e.y_max_m.is_finite()
+                && e.x_max_m > e.x_min_m
+                && e.y_max_m > e.y_min_m)
+        {
+            return Err(DemError::invalid(
+                "layer.extent",
+                format!(
+                    "x [{}, {}] y [{}, {}]",
+                    e.x_min_m, e.x_max_m, e.y_min_m, e.y_max_m
+                ),
+                "must be finite and increasing",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The layer without a known box: no wall margins.
+    pub fn new(top_z_m: f64, thickness_m: f64) -> Self {
+        Layer {
+            top_z_m,
+            thickness_m,
+            extent: None,
+        }
+    }
+
+    /// The same layer in the box `extent`.
+    pub fn with_extent(self, extent: BoxExtent) -> Self {
+        Layer {
+            extent: Some(extent),
+            ..self
+        }
     }
 }
 
@@ -113,10 +176,30 @@ pub struct MeasureOptions {
     /// A fracture's sd along its axis over its sd across it [-]: blobs are not fractures
     /// (a disc gives 1, a uniform segment of length l and width w gives l/(√12·w)). Default 3.
     pub min_elongation: f64,
-    /// The spacing is measured between the "longer" fractures: those of length ≥ this fraction
-    /// of the longest one of the same sense [-], in [0, 1]. Default 0.5. DBSCAN only (the
-    /// spectral method takes one fracture per period, see `docs/dem.md`).
+    /// The "longer" fractures are those of length ≥ this fraction of the longest one of the
+    /// same sense [-], in [0, 1]. Default 0.5. Used by the DBSCAN method's spacing and, with
+    /// both methods, by the tracked longer set ([`track`]); the spectral method's
+    /// first-generation spacing takes one fracture per period instead (see `docs/dem.md`).
     pub longer_fraction: f64,
+    /// Cracks closer than this to a driven end wall (y = ±L/2 of [`Layer::extent`]) are never
+    /// used [m]: the drive breaks bonds there and makes oblique damage that looks like a
+    /// fracture. Default `None` = 1·T. No effect without an extent.
+    pub end_margin_m: Option<f64>,
+    /// Cracks closer than this to a driven side wall (x = ±W/2 of [`Layer::extent`]) are never
+    /// used [m], whatever the band. Default `None` = 0.5·T. No effect without an extent.
+    pub side_margin_m: Option<f64>,
+    /// Tracking: a fracture at one offset continues a track of the previous offsets when they
+    /// share at least this fraction of the smaller one's cracks [-], in (0, 1]. Default 0.3.
+    pub track_min_overlap: f64,
+    /// Tracking: a fracture is arrested at an offset when its length grew by less than this
+    /// over the last `arrest_offsets` offsets [m]. Default `None` = 0.2·T.
+    pub arrest_growth_m: Option<f64>,
+    /// Tracking: the window of the arrest test, in offsets of the series [-] (≥ 1). Default 4.
+    pub arrest_offsets: usize,
+    /// Tracking: the longer set is mature at the first offset from which it keeps the same
+    /// fractures (track ids) to the end of the series, over at least this many offsets [-]
+    /// (≥ 1). Default 3.
+    pub maturity_offsets: usize,
     /// Spectral: step of the strike grid over ±[5°, 85°] [deg]. Default 0.5.
     pub omega_step_deg: f64,
     /// Spectral: smallest spacing scanned [m]. Default `None` = 0.3·T.
@@ -149,6 +232,12 @@ impl Default for MeasureOptions {
             min_length_m: None,
             min_elongation: 3.0,
             longer_fraction: 0.5,
+            end_margin_m: None,
+            side_margin_m: None,
+            track_min_overlap: 0.3,
+            arrest_growth_m: None,
+            arrest_offsets: 4,
+            maturity_offsets: 3,
             method: MeasureMethod::Spectral,
             omega_step_deg: 0.5,
             s_min_m: None,
@@ -231,6 +320,33 @@ impl MeasureOptions {
         if let Some(v) = self.bin_m {
             positive("measure.bin_m", v)?;
         }
+        if let Some(v) = self.end_margin_m {
+            non_negative("measure.end_margin_m", v)?;
+        }
+        if let Some(v) = self.side_margin_m {
+            non_negative("measure.side_margin_m", v)?;
+        }
+        if let Some(v) = self.arrest_growth_m {
+            non_negative("measure.arrest_growth_m", v)?;
+        }
+        if !(self.track_min_overlap.is_finite()
+            && self.track_min_overlap > 0.0
+            && self.track_min_overlap <= 1.0)
+        {
+            return Err(DemError::invalid(
+                "measure.track_min_overlap",
+                self.track_min_overlap,
+                "must be in (0, 1]",
+            ));
+        }
+        for (name, v) in [
+            ("measure.arrest_offsets", self.arrest_offsets),
+            ("measure.maturity_offsets", self.maturity_offsets),
+        ] {
+            if v < 1 {
+                return Err(DemError::invalid(name, v, "must be >= 1"));
+            }
+        }
         for (name, v) in [
             ("measure.max_false_alarm", self.max_false_alarm),
             ("measure.harmonic_ratio", self.harmonic_ratio),
@@ -254,10 +370,67 @@ impl MeasureOptions {
             .unwrap_or(DEFAULT_BAND_FRACTION * layer.thickness_m)
     }
 
+    /// The end-wall margin for `layer` [m].
+    pub fn end_margin_for(&self, layer: &Layer) -> f64 {
+        self.end_margin_m
+            .unwrap_or(DEFAULT_END_MARGIN_FRACTION * layer.thickness_m)
+    }
+
+    /// The side-wall margin for `layer` [m].
+    pub fn side_margin_for(&self, layer: &Layer) -> f64 {
+        self.side_margin_m
+            .unwrap_or(DEFAULT_SIDE_MARGIN_FRACTION * layer.thickness_m)
+    }
+
+    /// The arrest threshold of the tracking for `layer` [m].
+    pub fn arrest_growth_for(&self, layer: &Layer) -> f64 {
+        self.arrest_growth_m
+            .unwrap_or(track::DEFAULT_ARREST_GROWTH_FRACTION * layer.thickness_m)
+    }
+
+    /// The region whose cracks are measured, in (x, y): the band around the fault, cut by the
+    /// wall margins when the layer's extent is known.
+    pub fn region_for(&self, layer: &Layer) -> Region {
+        let band = self.band_for(layer);
+        let (mut x, mut y) = ((-band, band), (f64::NEG_INFINITY, f64::INFINITY));
+        if let Some(e) = &layer.extent {
+            let (side, end) = (self.side_margin_for(layer), self.end_margin_for(layer));
+            x = (x.0.max(e.x_min_m + side), x.1.min(e.x_max_m - side));
+            y = (e.y_min_m + end, e.y_max_m - end);
+        }
+        Region {
+            x_min_m: x.0,
+            x_max_m: x.1,
+            y_min_m: y.0,
+            y_max_m: y.1,
+        }
+    }
+
     /// The minimum fracture length for `layer` [m].
     pub fn min_length_for(&self, layer: &Layer) -> f64 {
         self.min_length_m
             .unwrap_or(DEFAULT_MIN_LENGTH_FRACTION * layer.thickness_m)
+    }
+}
+
+/// The rectangle of (x, y) whose cracks enter a measurement (bounds inclusive; an empty
+/// rectangle, min > max, selects nothing) [m].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Region {
+    /// Smallest x used [m].
+    pub x_min_m: f64,
+    /// Largest x used [m].
+    pub x_max_m: f64,
+    /// Smallest y used [m] (−inf without a known extent).
+    pub y_min_m: f64,
+    /// Largest y used [m] (+inf without a known extent).
+    pub y_max_m: f64,
+}
+
+impl Region {
+    /// Whether (x, y) lies in the region.
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x_min_m && x <= self.x_max_m && y >= self.y_min_m && y <= self.y_max_m
     }
 }
 
@@ -279,6 +452,12 @@ pub struct Fracture {
     pub omega_deg: f64,
     /// Extent along the principal axis (max − min of the projections) [m].
     pub length_m: f64,
+    /// Trace length from the central part of the cracks along the axis: the distance between
+    /// the [`TRACE_QUANTILE`] and 1 − [`TRACE_QUANTILE`] quantiles of the projections over
+    /// 1 − 2·[`TRACE_QUANTILE`], the length of a uniform segment with that central spread [m].
+    /// Unlike the extent it hardly moves when a few background cracks join a fracture's ends:
+    /// the tracking uses it.
+    pub trace_length_m: f64,
     /// Standard deviation across the principal axis [m].
     pub width_m: f64,
     /// sd along the axis over sd across it [-] (`f64::MAX` when the cracks are collinear).
@@ -361,6 +540,19 @@ pub struct Measurement {
     /// Spectral: the periodogram's peak (`None` with DBSCAN or too few cracks). ω and S above
     /// are always the fractures' statistics; this is the field-wide estimate.
     pub spectral: Option<SpectralPeak>,
+    /// The region (x, y) whose cracks were used: the band cut by the wall margins [m].
+    pub region: Region,
+    /// Every fracture found, kept ones only, in the order of their position across strike:
+    /// the input of the tracking ([`track`]). DBSCAN: the kept clusters (as `fractures`).
+    /// Spectral: the fractures of the grid's maximum before the harmonic rule, i.e. on the
+    /// finest comb of the peak, so that short fractures between the longer ones are found
+    /// even when the harmonic rule takes the longer ones' spacing as the fundamental (a comb
+    /// position without a fracture has no excess and is not kept).
+    pub all_fractures: Vec<Fracture>,
+    /// The cracks of each of `all_fractures`: indices into the `cracks` given to [`measure`]
+    /// (not serialized).
+    #[serde(skip)]
+    pub all_members: Vec<Vec<usize>>,
 }
 
 impl Measurement {
@@ -370,13 +562,24 @@ impl Measurement {
     }
 }
 
-/// Whether a crack is in the measured region (top slab, band, step limit, finite x and y).
+/// Whether a crack is in the measured region (top slab, band, clear of the walls by their
+/// margins, step limit, finite x and y).
 pub fn selected(c: &CrackEvent, layer: &Layer, opts: &MeasureOptions) -> bool {
-    c.x_m.is_finite()
-        && c.y_m.is_finite()
-        && c.z_m >= layer.top_z_m - opts.slab_for(layer)
-        && c.x_m.abs() <= opts.band_for(layer)
-        && opts.max_step.is_none_or(|s| c.step <= s)
+    selector(layer, opts)(c)
+}
+
+/// [`selected`] with the region computed once.
+fn selector(layer: &Layer, opts: &MeasureOptions) -> impl Fn(&CrackEvent) -> bool {
+    let region = opts.region_for(layer);
+    let z_cut = layer.top_z_m - opts.slab_for(layer);
+    let max_step = opts.max_step;
+    move |c: &CrackEvent| {
+        c.x_m.is_finite()
+            && c.y_m.is_finite()
+            && c.z_m >= z_cut
+            && region.contains(c.x_m, c.y_m)
+            && max_step.is_none_or(|s| c.step <= s)
+    }
 }
 
 /// Measure ω and S on `cracks` (see the module doc for the steps).
@@ -389,10 +592,12 @@ pub fn measure(
 ) -> Result<Measurement, DemError> {
     layer.validate()?;
     opts.validate()?;
-    let used: Vec<&CrackEvent> = cracks.iter().filter(|c| selected(c, layer, opts)).collect();
+    let keep = selector(layer, opts);
+    let used_idx: Vec<usize> = (0..cracks.len()).filter(|&k| keep(&cracks[k])).collect();
+    let used: Vec<&CrackEvent> = used_idx.iter().map(|&k| &cracks[k]).collect();
     let points: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
     let min_length = opts.min_length_for(layer);
-    let (link_m, n_clusters, n_noise, mut fractures, spectral) = match opts.method {
+    let (link_m, n_clusters, n_noise, mut fractures, spectral, all) = match opts.method {
         MeasureMethod::Dbscan => {
             let link_m = opts.link_m.or_else(|| {
                 median(
@@ -415,19 +620,25 @@ pub fn measure(
                     members[*l as usize].push(i);
                 }
             }
-            let fractures: Vec<Fracture> = members
+            let fitted: Vec<(Fracture, &Vec<usize>)> = members
                 .iter()
                 .enumerate()
-                .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used))
-                .map(|mut f| {
+                .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used).map(|f| (f, m)))
+                .map(|(mut f, m)| {
                     f.kept = f.n_cracks >= opts.min_cracks
                         && f.length_m >= min_length
                         && f.elongation >= opts.min_elongation;
-                    f
+                    (f, m)
                 })
                 .collect();
+            let all: Vec<(Fracture, Vec<usize>)> = fitted
+                .iter()
+                .filter(|(f, _)| f.kept)
+                .map(|(f, m)| (*f, m.to_vec()))
+                .collect();
+            let fractures = fitted.into_iter().map(|(f, _)| f).collect();
             let n_noise = clusters.labels.iter().filter(|l| l.is_none()).count();
-            (link_m, clusters.n_clusters, n_noise, fractures, None)
+            (link_m, clusters.n_clusters, n_noise, fractures, None, all)
         }
         MeasureMethod::Spectral => {
             let r = spectral::run(&used, layer, opts);
@@ -437,9 +648,15 @@ pub fn measure(
                 used.len() - r.n_in_fractures,
                 r.fractures,
                 r.peak,
+                r.all,
             )
         }
     };
+    // members: indices into `used` → indices into `cracks`
+    let (all_fractures, all_members): (Vec<Fracture>, Vec<Vec<usize>>) = all
+        .into_iter()
+        .map(|(f, m)| (f, m.into_iter().map(|k| used_idx[k]).collect()))
+        .unzip();
 
     let omegas: Vec<f64> = fractures
         .iter()
@@ -532,6 +749,9 @@ pub fn measure(
         s_over_t_sd: spacing_sd_m.map(|s| s / t),
         fractures,
         spectral,
+        region: opts.region_for(layer),
+        all_fractures,
+        all_members,
     })
 }
 
@@ -577,12 +797,15 @@ pub(crate) fn fit_line(
     } else {
         f64::MAX
     };
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &i in idx {
-        let s = (points[i][0] - cx) * ux + (points[i][1] - cy) * uy;
-        lo = lo.min(s);
-        hi = hi.max(s);
-    }
+    let mut along: Vec<f64> = idx
+        .iter()
+        .map(|&i| (points[i][0] - cx) * ux + (points[i][1] - cy) * uy)
+        .collect();
+    along.sort_by(f64::total_cmp);
+    let (lo, hi) = (along[0], along[n - 1]);
+    let q = |p: f64| along[((p * (n - 1) as f64).round() as usize).min(n - 1)];
+    let trace_length_m =
+        (q(1.0 - TRACE_QUANTILE) - q(TRACE_QUANTILE)) / (1.0 - 2.0 * TRACE_QUANTILE);
     let omega = fold_axis(ux.atan2(uy));
     let y_at_fault_m =
         (omega.abs() >= MIN_CROSSING_DEG.to_radians()).then(|| cy - cx * omega.cos() / omega.sin());
@@ -597,6 +820,7 @@ pub(crate) fn fit_line(
         centroid_y_m: cy,
         omega_deg: omega.to_degrees(),
         length_m: hi - lo,
+        trace_length_m,
         width_m: width,
         elongation,
         y_at_fault_m,
@@ -623,7 +847,7 @@ fn fold_axis(a: f64) -> f64 {
 }
 
 /// Mean (≥ 1 value) and sample standard deviation (≥ 2 values).
-fn mean_sd(v: &[f64]) -> (Option<f64>, Option<f64>) {
+pub(crate) fn mean_sd(v: &[f64]) -> (Option<f64>, Option<f64>) {
     if v.is_empty() {
         return (None, None);
     }
@@ -813,10 +1037,7 @@ mod tests {
     }
 
     fn one(dir: [f64; 2], offset_x: f64) -> Fracture {
-        let layer = Layer {
-            top_z_m: 0.0,
-            thickness_m: 10.0,
-        };
+        let layer = Layer::new(0.0, 10.0);
         let opts = MeasureOptions {
             band_m: Some(f64::INFINITY),
             method: MeasureMethod::Dbscan,

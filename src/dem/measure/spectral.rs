@@ -117,6 +117,9 @@ pub(super) struct SpectralResult {
     pub fractures: Vec<Fracture>,
     pub n_candidates: usize,
     pub n_in_fractures: usize,
+    /// The kept fractures on the finest comb (the grid's maximum before the harmonic rule),
+    /// with their cracks (indices into `used`).
+    pub all: Vec<(Fracture, Vec<usize>)>,
 }
 
 /// Complex number as (re, im).
@@ -299,6 +302,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         fractures: Vec::new(),
         n_candidates: 0,
         n_in_fractures: 0,
+        all: Vec::new(),
     };
     let pts: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
     if pts.len() < opts.min_cracks.max(2) {
@@ -505,12 +509,37 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
             ..empty
         };
     }
-    let (fractures, n_in) = extract(&pts, used, omega, lambda, phase, bin, layer, opts);
+    let (fractures, members, n_in) = extract(&pts, used, omega, lambda, phase, bin, layer, opts);
+    // The finest comb: the grid's maximum, k·(1/S) when the harmonic rule chose k. A comb
+    // position without a fracture has no excess over its neighbours and is not kept, so this
+    // finds the short fractures between the longer ones too.
+    let all_of = |fr: Vec<Fracture>, mem: Vec<Vec<usize>>| -> Vec<(Fracture, Vec<usize>)> {
+        fr.into_iter().zip(mem).filter(|(f, _)| f.kept).collect()
+    };
+    let all = if harmonic == 1 {
+        all_of(fractures.clone(), members)
+    } else {
+        let k_fine = k_ref * harmonic as f64;
+        let (kx, kyv) = wave_vector(omega, k_fine);
+        let (_, phase_fine) = exact_power(&pts, kx, kyv);
+        let (fr, mem, _) = extract(
+            &pts,
+            used,
+            omega,
+            lambda / harmonic as f64,
+            phase_fine,
+            bin,
+            layer,
+            opts,
+        );
+        all_of(fr, mem)
+    };
     SpectralResult {
         peak: Some(peak),
         n_candidates: fractures.len(),
         fractures,
         n_in_fractures: n_in,
+        all,
     }
 }
 
@@ -528,7 +557,7 @@ fn extract(
     bin: f64,
     layer: &Layer,
     opts: &MeasureOptions,
-) -> (Vec<Fracture>, usize) {
+) -> (Vec<Fracture>, Vec<Vec<usize>>, usize) {
     let (s, c) = omega.sin_cos();
     let u: Vec<f64> = pts.iter().map(|p| p[0] * c - p[1] * s).collect();
     let v: Vec<f64> = pts.iter().map(|p| p[0] * s + p[1] * c).collect();
@@ -599,6 +628,7 @@ fn extract(
     }
     let min_length = opts.min_length_for(layer);
     let mut fractures = Vec::new();
+    let mut members = Vec::new();
     let mut n_in = 0;
     for &(id, uc) in &centres {
         let mut ns = vec![0.0f64; n_vb];
@@ -668,9 +698,10 @@ fn extract(
                 n_in += idx.len();
             }
             fractures.push(f);
+            members.push(idx);
         }
     }
-    (fractures, n_in)
+    (fractures, members, n_in)
 }
 
 #[cfg(test)]
