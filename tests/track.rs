@@ -142,7 +142,8 @@ fn field(sp: Spec) -> Vec<CrackEvent> {
         for _ in 0..(r_end * 1.0) as usize {
             let r = rng.random_range(0.0..r_end);
             let d = across.sample(&mut rng);
-            let k = rng.random_range(k0..OFFSETS.len());
+            // it forms at once: a through-going shear between the two Riedels
+            let k = k0;
             v.push(crack(
                 x0 + r * dx + d * dy,
                 y0 + r * dy - d * dx,
@@ -287,20 +288,6 @@ fn a_real_selection_every_other_fracture_arrests() {
         });
         let s = series(&c, &MeasureOptions::default());
         print(&s, &what);
-        for r in s.tracking.rows() {
-            eprintln!(
-                "  track {} offset {} n {} ω {:.1} len {:.1} growth {:?} y0 {:?} longer {} arrested {}",
-                r.track,
-                r.offset_m,
-                r.n_cracks,
-                r.omega_deg,
-                r.length_m,
-                r.growth_m.map(|g| g.round()),
-                r.y_at_fault_m.map(|y| y.round()),
-                r.longer,
-                r.arrested
-            );
-        }
         let last = s.rows.last().unwrap();
         // All: the 5 long and the 4 short, 1.5 T apart; longer: the 5 long, 3 T apart.
         assert_eq!(last.n_all, 9, "{what}");
@@ -515,4 +502,44 @@ fn tracking_options_are_validated() {
     ] {
         assert_eq!(bad.validate().unwrap_err().to_string(), msg);
     }
+}
+
+#[test]
+fn top_view_marks_the_longer_fractures_apart_and_shades_the_excluded_zones() {
+    use riedel::report::topview::{
+        EXCLUDED_RGB, FRACTURE_RGB, LONGER_RGB, Overlay, TopView, topview_overlay_svg,
+    };
+    let c = field(Spec {
+        seed: 10,
+        bg: 1.0,
+        short: true,
+        walls: true,
+        p_shear_at: None,
+    });
+    let s = series(&c, &MeasureOptions::default());
+    print(&s, "top view");
+    let k = s.tracking.chosen_index().unwrap();
+    let sets = &s.tracking.offsets[k];
+    let view = TopView::of_box((-HALF_W, HALF_W), (-HALF_L, HALF_L), TOP, 0.25 * T, T)
+        .with_measured(s.measurements[k].region);
+    let svg = topview_overlay_svg(&c, &view, Overlay::Tracked(sets, T), "tracked").unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("valid XML");
+    let hex = |c: (u8, u8, u8)| format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+    let lines = |c: (u8, u8, u8)| {
+        doc.descendants()
+            .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some(&hex(c)))
+            .count()
+    };
+    let n_longer = sets.fractures.iter().filter(|x| x.longer).count();
+    assert_eq!(n_longer, sets.longer.n);
+    assert_eq!(lines(LONGER_RGB), n_longer, "{:?}", sets.longer_tracks);
+    // the 4 arrested ones dashed: each dash is a polyline of the fracture colour
+    assert!(lines(FRACTURE_RGB) >= 4);
+    let shaded = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("fill") == Some(&hex(EXCLUDED_RGB)))
+        .count();
+    // left, right, both ends, and the legend's swatch
+    assert_eq!(shaded, 5, "{svg:.2000}");
+    assert!(svg.contains("longer: 5 fractures"));
 }

@@ -52,6 +52,15 @@ pub struct MeasureArgs {
     /// Output directory (default: the run directory, or the Yade file's directory).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run directories: also measure at every offset of the run's progress.csv and follow the
+    /// fractures through them (writes measure_series.csv, fracture_tracks.csv,
+    /// longer_set.json and topview_longer.svg).
+    #[arg(long)]
+    pub series: bool,
+    /// With --series: draw topview_longer.svg at the series offset nearest this one [m]
+    /// (default: where the longer set is taken).
+    #[arg(long, requires = "series")]
+    pub tracked_at_offset_m: Option<f64>,
 }
 
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
@@ -166,6 +175,47 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let cracks = super::sim::cracks_file::read(dir)?;
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
+        if a.series {
+            let out = a.out.clone().unwrap_or(dir.clone());
+            let offsets = super::sim::shear_box::progress_offsets(dir)?;
+            let series = shear_box::measure_series(&cracks, layer, start, speed, &offsets, &opts)?;
+            let view = |k: usize| {
+                TopView::of_box(
+                    (lo[0], hi[0]),
+                    (lo[1], hi[1]),
+                    layer.top_z_m,
+                    series.measurements[k].slab_m,
+                    layer.thickness_m,
+                )
+                .with_measured(series.measurements[k].region)
+            };
+            let k = match a.tracked_at_offset_m {
+                Some(o) => series
+                    .rows
+                    .iter()
+                    .enumerate()
+                    .min_by(|x, y| {
+                        (x.1.offset_m - o)
+                            .abs()
+                            .total_cmp(&(y.1.offset_m - o).abs())
+                    })
+                    .map(|x| x.0),
+                None => series.tracking.chosen_index(),
+            };
+            super::sim::shear_box::write_series(
+                &out,
+                &series,
+                &cracks,
+                start,
+                speed,
+                layer.thickness_m,
+                k.map(|k| (k, view(k))),
+                "",
+            )?;
+            g.info(super::sim::shear_box::longer_line(
+                series.tracking.summary(layer.thickness_m).as_ref(),
+            ));
+        }
         let early = shear_box::cracks_until(&cracks, start, speed, at);
         (
             early,
@@ -185,7 +235,8 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         layer.top_z_m,
         meas.measurement.slab_m,
         layer.thickness_m,
-    );
+    )
+    .with_measured(meas.measurement.region);
     let title = format!(
         "cracks up to offset {:.2} % of T, top slab",
         100.0 * meas.at_offset_over_t

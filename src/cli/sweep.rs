@@ -139,13 +139,32 @@ pub fn write_tables(runs: &[DemRun], table2: &EchelonSet, nu: f64, reports: &Pat
     Ok(())
 }
 
-/// Copy each run's `topview.svg` to `dir/topview_<id>.svg`.
+/// Copy each run's `topview.svg` to `dir/topview_<id>.svg`, and its `topview_longer.svg` and
+/// `measure_series.csv` (when there) to `dir/topview_longer_<id>.svg` and
+/// `dir/measure_series_<id>.csv`.
 pub fn copy_topviews(swept: &[Swept], dir: &Path) -> Result<()> {
     for s in swept {
         let p = s.out.join("topview.svg");
         let svg =
             std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
         write_string_atomic(&dir.join(format!("topview_{}.svg", s.run.id)), &svg)?;
+        for (name, to) in [
+            (
+                "topview_longer.svg",
+                format!("topview_longer_{}.svg", s.run.id),
+            ),
+            (
+                "measure_series.csv",
+                format!("measure_series_{}.csv", s.run.id),
+            ),
+        ] {
+            let p = s.out.join(name);
+            if p.exists() {
+                let text = std::fs::read_to_string(&p)
+                    .with_context(|| format!("cannot read {}", p.display()))?;
+                write_string_atomic(&dir.join(to), &text)?;
+            }
+        }
     }
     Ok(())
 }

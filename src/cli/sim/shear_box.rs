@@ -205,38 +205,75 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
     Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
 }
 
-/// The top view of the tracked sets at offset index `k` of `series`: every fracture, the
-/// longer ones apart, the arrested ones dashed.
-pub fn topview_longer(
-    sum: &ShearBoxSummary,
-    cracks: &[CrackEvent],
+/// The series' outputs in `out`: `measure_series.csv`, `fracture_tracks.csv`,
+/// `longer_set.json` and, at offset index `k` of `view`, `topview_longer.svg` (removed when
+/// stale and there is none). `prefix` starts the top view's title.
+#[allow(clippy::too_many_arguments)]
+pub fn write_series(
+    out: &Path,
     series: &Series,
-    k: usize,
-    title: &str,
-) -> Result<String> {
-    let s = &sum.setup;
-    let sets = &series.tracking.offsets[k];
-    let m = &series.measurements[k];
-    let early = shear_box::cracks_until(
-        cracks,
-        sum.result.drive_start_s,
-        sum.spec.speed_m_s,
-        sets.offset_m,
-    );
-    let view = TopView::of_box(
-        (s.lower_m[0], s.upper_m[0]),
-        (s.lower_m[1], s.upper_m[1]),
-        s.top_z_m,
-        m.slab_m,
-        s.thickness_m,
-    )
-    .with_measured(m.region);
-    Ok(topview_overlay_svg(
-        &early,
-        &view,
-        Overlay::Tracked(sets, s.thickness_m),
-        title,
-    )?)
+    cracks: &[CrackEvent],
+    drive_start_s: f64,
+    speed_m_s: f64,
+    thickness_m: f64,
+    view: Option<(usize, TopView)>,
+    prefix: &str,
+) -> Result<()> {
+    write_atomic(
+        &out.join("measure_series.csv"),
+        &csv_bytes(series.rows.iter())?,
+    )?;
+    write_atomic(
+        &out.join("fracture_tracks.csv"),
+        &csv_bytes(series.tracking.rows().iter())?,
+    )?;
+    let summary = series.tracking.summary(thickness_m);
+    write_string_atomic(
+        &out.join("longer_set.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    let longer_svg = out.join("topview_longer.svg");
+    if let Some((k, view)) = view {
+        let sets = &series.tracking.offsets[k];
+        let state = match series.tracking.mature_index {
+            Some(m) if m == k => "the mature longer set",
+            _ if summary
+                .as_ref()
+                .is_some_and(|l| l.at_offset_m == sets.offset_m) =>
+            {
+                "the longer set, not mature"
+            }
+            _ => "the tracked sets",
+        };
+        let title = format!(
+            "{prefix}{state} at offset {:.2} % of T",
+            100.0 * sets.offset_over_t
+        );
+        let early = shear_box::cracks_until(cracks, drive_start_s, speed_m_s, sets.offset_m);
+        write_string_atomic(
+            &longer_svg,
+            &topview_overlay_svg(&early, &view, Overlay::Tracked(sets, thickness_m), &title)?,
+        )?;
+    } else if longer_svg.exists() {
+        std::fs::remove_file(&longer_svg)
+            .with_context(|| format!("cannot remove the stale {}", longer_svg.display()))?;
+    }
+    Ok(())
+}
+
+/// The offsets of a run's `progress.csv` after the drive started [m].
+pub fn progress_offsets(out: &Path) -> Result<Vec<f64>> {
+    let pp = out.join("progress.csv");
+    let mut offsets = Vec::new();
+    let mut r =
+        csv::Reader::from_path(&pp).with_context(|| format!("cannot read {}", pp.display()))?;
+    for row in r.deserialize::<std::collections::HashMap<String, String>>() {
+        let row = row.with_context(|| format!("{}: bad row", pp.display()))?;
+        if let Some(o) = row.get("offset_m").and_then(|v| v.parse::<f64>().ok()) {
+            offsets.push(o);
+        }
+    }
+    Ok(offsets.into_iter().filter(|o| *o > 0.0).collect())
 }
 
 /// First 16 hex digits of the SHA-256 of the config file.
@@ -273,40 +310,36 @@ pub fn finish(
         &offsets,
         &cfg.measure,
     )?;
-    write_atomic(
-        &out.join("measure_series.csv"),
-        &csv_bytes(series.rows.iter())?,
-    )?;
-    write_atomic(
-        &out.join("fracture_tracks.csv"),
-        &csv_bytes(series.tracking.rows().iter())?,
-    )?;
     let title = format!(
         "{stem}: cracks up to offset {:.2} % of T, top slab",
         100.0 * summary.measurement.at_offset_over_t
     );
     write_string_atomic(&out.join("topview.svg"), &topview(summary, cracks, &title)?)?;
     summary.longer_set = series.tracking.summary(summary.setup.thickness_m);
-    let longer_svg = out.join("topview_longer.svg");
-    if let Some(k) = series.tracking.chosen_index() {
-        let ls = summary.longer_set.as_ref();
-        let title = format!(
-            "{stem}: longer fractures at offset {:.2} % of T ({})",
-            100.0 * series.tracking.offsets[k].offset_over_t,
-            if ls.is_some_and(|l| l.mature) {
-                "mature"
-            } else {
-                "not mature"
-            }
-        );
-        write_string_atomic(
-            &longer_svg,
-            &topview_longer(summary, cracks, &series, k, &title)?,
-        )?;
-    } else if longer_svg.exists() {
-        std::fs::remove_file(&longer_svg)
-            .with_context(|| format!("cannot remove the stale {}", longer_svg.display()))?;
-    }
+    let s = &summary.setup;
+    let view = series.tracking.chosen_index().map(|k| {
+        (
+            k,
+            TopView::of_box(
+                (s.lower_m[0], s.upper_m[0]),
+                (s.lower_m[1], s.upper_m[1]),
+                s.top_z_m,
+                series.measurements[k].slab_m,
+                s.thickness_m,
+            )
+            .with_measured(series.measurements[k].region),
+        )
+    });
+    write_series(
+        out,
+        &series,
+        cracks,
+        summary.result.drive_start_s,
+        summary.spec.speed_m_s,
+        s.thickness_m,
+        view,
+        &format!("{stem}: "),
+    )?;
     summary.dataset_note = None;
     if let Some(path) = dataset {
         match dataset_record(summary, stem) {
@@ -383,16 +416,7 @@ pub fn remeasure(
         spec
     );
     let cracks = super::cracks_file::read(out)?;
-    let pp = out.join("progress.csv");
-    let mut offsets = Vec::new();
-    let mut r =
-        csv::Reader::from_path(&pp).with_context(|| format!("cannot read {}", pp.display()))?;
-    for row in r.deserialize::<std::collections::HashMap<String, String>>() {
-        let row = row.with_context(|| format!("{}: bad row", pp.display()))?;
-        if let Some(o) = row.get("offset_m").and_then(|v| v.parse::<f64>().ok()) {
-            offsets.push(o);
-        }
-    }
+    let offsets = progress_offsets(out)?;
     let measurement = shear_box::measure_run(
         &cracks,
         shear_box::layer_of(&stored.setup),
@@ -515,8 +539,12 @@ pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
         f(l.all.s_over_t_mean, 2),
         f(l.between_mean, 1),
         f(l.between_arrested_fraction.map(|x| 100.0 * x), 0) + " %",
-        l.p_link_offset_over_t
-            .map(|o| format!("from offset {o:.3} T"))
-            .unwrap_or_else(|| "nowhere in the series".into())
+        match l.p_link_offset_over_t {
+            Some(o) => format!("from offset {o:.3} T"),
+            None => format!(
+                "nowhere in the series (a link at {} isolated offsets)",
+                l.n_p_link_offsets
+            ),
+        }
     )
 }

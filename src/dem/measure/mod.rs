@@ -54,8 +54,8 @@ pub const DEFAULT_END_MARGIN_FRACTION: f64 = 1.0;
 /// Default margin kept clear of the driven side walls (x = ±W/2) as a fraction of T [-].
 pub const DEFAULT_SIDE_MARGIN_FRACTION: f64 = 0.5;
 /// Quantile of the cracks along a fracture's axis from which its trace length is read
-/// ([`Fracture::trace_length_m`]): the central 80 % [-].
-pub const TRACE_QUANTILE: f64 = 0.1;
+/// ([`Fracture::trace_length_m`]): the central 60 % [-].
+pub const TRACE_QUANTILE: f64 = 0.2;
 /// Below this |ω| a fracture is taken as parallel to the fault: its crossing of x = 0 is not
 /// defined and it takes no part in the spacing [deg].
 pub const MIN_CROSSING_DEG: f64 = 5.0;
@@ -196,9 +196,9 @@ pub struct MeasureOptions {
     pub arrest_growth_m: Option<f64>,
     /// Tracking: the window of the arrest test, in offsets of the series [-] (≥ 1). Default 4.
     pub arrest_offsets: usize,
-    /// Tracking: the longer set is mature at the first offset from which it keeps the same
-    /// fractures (track ids) to the end of the series, over at least this many offsets [-]
-    /// (≥ 1). Default 3.
+    /// Tracking: the longer set is mature at the start of the last run of at least this many
+    /// successive offsets over which it keeps the same fractures (track ids) [-] (≥ 1).
+    /// Default 3.
     pub maturity_offsets: usize,
     /// Spectral: step of the strike grid over ±[5°, 85°] [deg]. Default 0.5.
     pub omega_step_deg: f64,

@@ -16,24 +16,28 @@
 //! sense     the dominant sense at o_k: the majority of the all set (tie: sign of the mean ω)
 //! all       every kept fracture: ω = mean ± sd over them; S = successive differences of
 //!           y at x = 0 of those of the dominant sense
-//! length    a fracture's trace length: its cracks' central 80 % along its axis / 0.8 (robust
+//! length    a fracture's trace length: its cracks' central 60 % along its axis / 0.6 (robust
 //!           to the few background cracks that join its ends, unlike the extent); the rules
 //!           read the median of its track's lengths at the offsets k − 1, k, k + 1
 //! longer    the dominant sense's fractures with length ≥ longer_fraction · the longest of them
 //!           (default 0.5); ω and S as above over them
 //! arrested  a fracture of the all set not in the longer set whose length grew by less than
 //!           arrest_growth (0.2·T) over the last arrest_offsets (4) offsets
-//! maturity  the first o_k (≥ 2 longer fractures) from which the longer set holds the same
-//!           tracks at every later offset, over ≥ maturity_offsets (3) offsets; the summary's
-//!           longer set is taken there (not mature: at the last offset with ≥ 2 longer ones)
+//! maturity  the start of the last run of ≥ maturity_offsets (3) successive offsets whose
+//!           longer sets (≥ 2 fractures) hold the same tracks: the set has stopped changing
+//!           (late offsets, where the cumulative field saturates and no array is found any
+//!           more, do not undo it); the summary's longer set is taken there (not mature: at
+//!           the last offset with ≥ 2 longer ones)
 //! between   per gap between successive longer fractures: the all-set fractures of the sense
 //!           inside it. A real selection ("every other fracture arrests") gives ≈ 1 per gap,
 //!           most of them arrested; the harmonic rule choosing 2S on a set of similar
 //!           fractures gives a longer set equal to the all set (0 per gap) and S_longer = S_all
 //! P-link    successive longer fractures A, B are linked when a straight strip within 30° of
 //!           the fault (≤ 10° towards the Riedels' strike) joins a point of A to a point of B
-//!           and holds more cracks than the background by 5 √(background + 1), the excess
-//!           spread along its whole length (see [`p_link`])
+//!           and holds more cracks than the background by 5 √(background + 1), at least half
+//!           the Riedels' own cracks per metre, the excess spread along its whole length (see
+//!           [`p_link`]); the series flags the first offset from which a link is found at
+//!           2 successive offsets
 //! ```
 
 use serde::Serialize;
@@ -57,6 +61,13 @@ pub const P_MAX_SYNTHETIC_ANGLE_DEG: f64 = 10.0;
 pub const P_ANGLE_STEP_DEG: f64 = 2.0;
 /// Half-width of a P-shear strip in u-bins (as a fracture's strip) [-].
 pub const P_STRIP_BINS: f64 = 2.0;
+/// A link is flagged from the first offset where it is found at this many successive
+/// offsets (cracks never heal: a real link is seen again) [-].
+pub const P_PERSIST_OFFSETS: usize = 2;
+/// A linking strip's excess per metre is at least this fraction of the two Riedels' own
+/// cracks per metre of trace [-]: a link is a through-going fracture like them, not a sparse
+/// chain of early damage along the fault.
+pub const P_MIN_DENSITY_RATIO: f64 = 0.5;
 /// A linking strip is read in pieces of this many u-bins along it [-].
 pub const P_PIECE_BINS: f64 = 4.0;
 /// Of a linking strip's pieces, at least this fraction hold more cracks than the background
@@ -190,10 +201,17 @@ pub struct Tracking {
     pub offsets: Vec<OffsetSets>,
     /// Tracks started [-].
     pub n_tracks: usize,
-    /// Index of the offset at which the longer set became mature; `None` if it never did.
+    /// Index of the offset at which the longer set became mature: the start of the last run
+    /// of at least `maturity_offsets` successive offsets with the same longer set (≥ 2
+    /// fractures); `None` if there is none.
     pub mature_index: Option<usize>,
-    /// Index of the first offset with a P-shear link between two longer fractures.
+    /// Index of the last offset of that run.
+    pub mature_until_index: Option<usize>,
+    /// Index of the first offset from which P-shears link two longer fractures at
+    /// [`P_PERSIST_OFFSETS`] successive offsets.
     pub p_link_index: Option<usize>,
+    /// Offsets at which any link was found (persistent or not) [-].
+    pub n_p_link_offsets: usize,
 }
 
 /// What `summary.json` keeps of the tracking: the longer set where it is taken, and when it
@@ -202,6 +220,10 @@ pub struct Tracking {
 pub struct LongerSetSummary {
     /// Whether the longer set reached maturity within the series.
     pub mature: bool,
+    /// The mature set stays the same up to this offset [m] (`None` when not mature).
+    pub mature_until_offset_m: Option<f64>,
+    /// That offset over T [-].
+    pub mature_until_offset_over_t: Option<f64>,
     /// Offset at which the set is taken [m]: its maturity, else the last offset with ≥ 2
     /// longer fractures.
     pub at_offset_m: f64,
@@ -215,8 +237,11 @@ pub struct LongerSetSummary {
     pub between_mean: Option<f64>,
     /// Of those, the fraction arrested [-].
     pub between_arrested_fraction: Option<f64>,
-    /// First offset at which P-shears link two longer fractures [m]; `None` if none did.
+    /// First offset from which P-shears link two longer fractures at [`P_PERSIST_OFFSETS`]
+    /// successive offsets [m]; `None` if none did.
     pub p_link_offset_m: Option<f64>,
+    /// Offsets of the series at which any link was found, persistent or not [-].
+    pub n_p_link_offsets: usize,
     /// That offset over T [-].
     pub p_link_offset_over_t: Option<f64>,
     /// Tracks over the series [-].
@@ -240,6 +265,10 @@ impl Tracking {
         let p = self.p_link_index.map(|i| self.offsets[i].offset_m);
         Some(LongerSetSummary {
             mature: self.mature_index.is_some(),
+            mature_until_offset_m: self.mature_until_index.map(|i| self.offsets[i].offset_m),
+            mature_until_offset_over_t: self
+                .mature_until_index
+                .map(|i| self.offsets[i].offset_over_t),
             at_offset_m: o.offset_m,
             at_offset_over_t: o.offset_over_t,
             longer: o.longer,
@@ -248,6 +277,7 @@ impl Tracking {
             between_arrested_fraction: o.between_arrested_fraction,
             p_link_offset_m: p,
             p_link_offset_over_t: p.map(|x| x / thickness_m),
+            n_p_link_offsets: self.n_p_link_offsets,
             n_tracks: self.n_tracks,
             n_offsets: self.offsets.len(),
         })
@@ -417,19 +447,37 @@ pub fn track(
         .map(|(k, (snap, ids))| sets_at(snap, ids, &smooth, k, arrest, cracks, layer, opts, t))
         .collect();
     let n = offsets.len();
-    let mature_index = (0..n).find(|&k| {
-        offsets[k].longer.n >= 2
-            && n - k >= opts.maturity_offsets
-            && offsets[k..]
+    // Runs of successive offsets with the same longer set (≥ 2 fractures): the last one of at
+    // least maturity_offsets is the mature set.
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    let mut k = 0;
+    while k < n {
+        let mut e = k;
+        while e + 1 < n && offsets[e + 1].longer_tracks == offsets[k].longer_tracks {
+            e += 1;
+        }
+        if offsets[k].longer.n >= 2 && e + 1 - k >= opts.maturity_offsets {
+            runs.push((k, e));
+        }
+        k = e + 1;
+    }
+    let mature_run = runs.last().copied();
+    let mature_index = mature_run.map(|r| r.0);
+    // cracks never heal: a link that is real is seen again at the next offsets
+    let p_link_index = (0..n).find(|&k| {
+        k + P_PERSIST_OFFSETS <= n
+            && offsets[k..k + P_PERSIST_OFFSETS]
                 .iter()
-                .all(|o| o.longer_tracks == offsets[k].longer_tracks)
+                .all(|o| o.n_p_links > 0)
     });
-    let p_link_index = offsets.iter().position(|o| o.n_p_links > 0);
+    let n_p_link_offsets = offsets.iter().filter(|o| o.n_p_links > 0).count();
     Tracking {
         offsets,
         n_tracks: last.len(),
         mature_index,
+        mature_until_index: mature_run.map(|r| r.1),
         p_link_index,
+        n_p_link_offsets,
     }
 }
 
@@ -567,7 +615,9 @@ fn sets_at(
 ///           P_STRIP_BINS bins
 /// cracks    the measured cracks (slab, region) formed up to the offset, not in A or B
 /// reference the density of those cracks in the box spanned by A and B times the strip's area
-/// linked    count − reference ≥ P_EXCESS_SIGMAS·√(reference + 1), and in pieces of
+/// linked    excess = count − reference ≥ P_EXCESS_SIGMAS·√(reference + 1), excess per metre
+///           ≥ P_MIN_DENSITY_RATIO × A's and B's cracks per metre of trace (less the
+///           background's), and in pieces of
 ///           P_PIECE_BINS bins along the strip, ≥ P_MIN_FILLED_FRACTION of them hold
 ///           ≥ r + √(r + 1) cracks (r: the piece's reference)
 /// ```
@@ -618,6 +668,12 @@ pub fn p_link(
         return false;
     }
     let density = pts.len() as f64 / area;
+    // A's and B's own cracks per metre: their strips' count per metre less the background's
+    // (their strips are 2w wide, as the P strip)
+    let riedel_density = ((m.all_members[a].len() + m.all_members[b].len()) as f64
+        / (fa.trace_length_m + fb.trace_length_m).max(bin)
+        - density * 2.0 * w)
+        .max(0.0);
     let seg = |f: &Fracture| ([f.x0_m, f.y0_m], [f.x1_m - f.x0_m, f.y1_m - f.y0_m]);
     let (pa, da) = seg(fa);
     let (pb, db) = seg(fb);
@@ -665,7 +721,10 @@ pub fn p_link(
             }
             let count: usize = counts.iter().sum();
             let reference = density * 2.0 * w * len;
-            if (count as f64 - reference) < P_EXCESS_SIGMAS * (reference + 1.0).sqrt() {
+            let excess = count as f64 - reference;
+            if excess < P_EXCESS_SIGMAS * (reference + 1.0).sqrt()
+                || excess / len < P_MIN_DENSITY_RATIO * riedel_density
+            {
                 continue;
             }
             let r_piece = reference / n_pieces as f64;
