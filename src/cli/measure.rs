@@ -16,7 +16,7 @@ use clap::Args;
 use super::Global;
 use crate::dem::CrackEvent;
 use crate::dem::experiment::shear_box::{self, RunMeasurement};
-use crate::dem::measure::{Layer, MeasureOptions};
+use crate::dem::measure::{BoxExtent, Layer, MeasureOptions};
 use crate::io::write_string_atomic;
 use crate::report::topview::{TopView, topview_svg};
 
@@ -56,6 +56,15 @@ pub struct MeasureArgs {
     /// `fractures.geojson` (kept) and `fractures_longer.geojson` (those S is measured on).
     #[arg(long)]
     pub geojson: bool,
+    /// Run directories: also measure at every offset of the run's progress.csv and follow the
+    /// fractures through them (writes measure_series.csv, fracture_tracks.csv,
+    /// longer_set.json and topview_longer.svg).
+    #[arg(long)]
+    pub series: bool,
+    /// With --series: draw topview_longer.svg at the series offset nearest this one [m]
+    /// (default: where the longer set is taken).
+    #[arg(long, requires = "series")]
+    pub tracked_at_offset_m: Option<f64>,
 }
 
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
@@ -115,15 +124,18 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let text =
             std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
         let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
-        let layer = Layer {
-            top_z_m: top,
-            thickness_m: t,
-        };
+        // The file does not give the box: its walls are taken at the cracks' extent.
+        let (lo, hi) = extent(&cracks);
+        let layer = Layer::new(top, t).with_extent(BoxExtent {
+            x_min_m: lo[0],
+            x_max_m: hi[0],
+            y_min_m: lo[1],
+            y_max_m: hi[1],
+        });
         let opts = options(&a, None)?;
         // a Yade file carries no offset: every crack is used (f64::MIN, not −∞: −∞ + ∞ is NaN
         // and kept no crack)
         let m = shear_box::measure_run(&cracks, layer, f64::MIN, 1.0, f64::INFINITY, &opts)?;
-        let (lo, hi) = extent(&cracks);
         let out = a
             .out
             .clone()
@@ -139,21 +151,75 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
                 .with_context(|| format!("cannot read {}", sp.display()))?,
         )
         .with_context(|| format!("{} is not JSON", sp.display()))?;
-        let layer = Layer {
-            top_z_m: num(&sum, &["setup", "top_z_m"], &sp)?,
-            thickness_m: num(&sum, &["setup", "thickness_m"], &sp)?,
+        let corner = |name: &str| -> Result<[f64; 2]> {
+            let c = |k: usize| {
+                sum["setup"][name][k]
+                    .as_f64()
+                    .with_context(|| format!("{}: setup.{name}[{k}] is not a number", sp.display()))
+            };
+            Ok([c(0)?, c(1)?])
         };
+        let (lo, hi) = (corner("lower_m")?, corner("upper_m")?);
+        let layer = Layer::new(
+            num(&sum, &["setup", "top_z_m"], &sp)?,
+            num(&sum, &["setup", "thickness_m"], &sp)?,
+        )
+        .with_extent(BoxExtent {
+            x_min_m: lo[0],
+            x_max_m: hi[0],
+            y_min_m: lo[1],
+            y_max_m: hi[1],
+        });
         let start = num(&sum, &["result", "drive_start_s"], &sp)?;
         let speed = num(&sum, &["spec", "speed_m_s"], &sp)?;
         let at = match a.at_offset_m {
             Some(o) => o,
             None => num(&sum, &["measurement", "at_offset_m"], &sp)?,
         };
-        let lo = [0, 1].map(|k| sum["setup"]["lower_m"][k].as_f64().unwrap_or(f64::NAN));
-        let hi = [0, 1].map(|k| sum["setup"]["upper_m"][k].as_f64().unwrap_or(f64::NAN));
         let cracks = super::sim::cracks_file::read(dir)?;
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
+        if a.series {
+            let out = a.out.clone().unwrap_or(dir.clone());
+            let offsets = super::sim::shear_box::progress_offsets(dir)?;
+            let series = shear_box::measure_series(&cracks, layer, start, speed, &offsets, &opts)?;
+            let view = |k: usize| {
+                TopView::of_box(
+                    (lo[0], hi[0]),
+                    (lo[1], hi[1]),
+                    layer.top_z_m,
+                    series.measurements[k].slab_m,
+                    layer.thickness_m,
+                )
+                .with_measured(series.measurements[k].region)
+            };
+            let k = match a.tracked_at_offset_m {
+                Some(o) => series
+                    .rows
+                    .iter()
+                    .enumerate()
+                    .min_by(|x, y| {
+                        (x.1.offset_m - o)
+                            .abs()
+                            .total_cmp(&(y.1.offset_m - o).abs())
+                    })
+                    .map(|x| x.0),
+                None => series.tracking.chosen_index(),
+            };
+            super::sim::shear_box::write_series(
+                &out,
+                &series,
+                &cracks,
+                start,
+                speed,
+                layer.thickness_m,
+                k.map(|k| (k, view(k))),
+                "",
+            )?;
+            g.info(super::sim::shear_box::longer_line(
+                series.tracking.summary(layer.thickness_m).as_ref(),
+            ));
+        }
         let early = shear_box::cracks_until(&cracks, start, speed, at);
         (
             early,
@@ -173,7 +239,8 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         layer.top_z_m,
         meas.measurement.slab_m,
         layer.thickness_m,
-    );
+    )
+    .with_measured(meas.measurement.region);
     let title = format!(
         "cracks up to offset {:.2} % of T, top slab",
         100.0 * meas.at_offset_over_t

@@ -19,7 +19,7 @@ use super::sim::{self, ExperimentConfig, Outcome, SimConfig};
 use crate::dataset::{EchelonSet, Material, Method, Record};
 use crate::io::write_string_atomic;
 use crate::report::dem::{
-    DemRun, aggregate_realizations, compare_with_table2, fig7_points, table2_id,
+    DemRun, LongerSet, aggregate_realizations, compare_with_table2, fig7_points, table2_id,
 };
 use crate::report::fig7::{DEFAULT_POISSON, fig7_svg};
 use crate::report::fig8a::{Fig8aPoint, Fig8aSet, fig8a_svg, table2_points};
@@ -219,7 +219,17 @@ pub fn dem_run(run: &PlannedRun, cfg: &SimConfig, s: &ShearBoxSummary) -> DemRun
         n_fractures: m.n_fractures,
         stable: s.measurement.stable,
         wall_s: s.stats.wall_s,
-        longer: None,
+        longer: s.longer_set.as_ref().filter(|l| l.mature).and_then(|l| {
+            Some(LongerSet {
+                omega_deg: l.longer.omega_mean_deg?.abs(),
+                omega_sd_deg: l.longer.omega_sd_deg,
+                s_over_t: l.longer.s_over_t_mean?,
+                s_over_t_sd: l.longer.s_over_t_sd,
+                n_fractures: l.longer.n,
+                offset_over_t: l.at_offset_over_t,
+                realizations: 1,
+            })
+        }),
     }
 }
 
@@ -369,7 +379,9 @@ pub fn write_tables(runs: &[DemRun], table2: &EchelonSet, nu: f64, reports: &Pat
     Ok(())
 }
 
-/// Copy each run's `topview.svg` to `dir/topview_<id>.svg` (`/` in the id becomes `_`).
+/// Copy each run's `topview.svg` to `dir/topview_<id>.svg`, and its `topview_longer.svg` and
+/// `measure_series.csv` (when there) to `dir/topview_longer_<id>.svg` and
+/// `dir/measure_series_<id>.csv` (`/` in the id becomes `_`).
 pub fn copy_topviews(swept: &[Swept], dir: &Path) -> Result<()> {
     for s in swept {
         let p = s.plan.out.join("topview.svg");
@@ -377,6 +389,17 @@ pub fn copy_topviews(swept: &[Swept], dir: &Path) -> Result<()> {
             std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
         let name = s.plan.id.replace('/', "_");
         write_string_atomic(&dir.join(format!("topview_{name}.svg")), &svg)?;
+        for (file, to) in [
+            ("topview_longer.svg", format!("topview_longer_{name}.svg")),
+            ("measure_series.csv", format!("measure_series_{name}.csv")),
+        ] {
+            let p = s.plan.out.join(file);
+            if p.exists() {
+                let text = std::fs::read_to_string(&p)
+                    .with_context(|| format!("cannot read {}", p.display()))?;
+                write_string_atomic(&dir.join(to), &text)?;
+            }
+        }
     }
     Ok(())
 }
@@ -405,6 +428,19 @@ pub fn write_sweep_outputs(
             s_over_t_sd: m.s_over_t_sd,
             realizations: m.realizations,
             stable: m.stable,
+        })
+    }));
+    pts.extend(means.iter().filter_map(|m| {
+        let l = m.longer?;
+        Some(Fig8aPoint {
+            id: m.id.clone(),
+            set: Fig8aSet::LongerSet,
+            omega_deg: l.omega_deg,
+            omega_sd_deg: l.omega_sd_deg,
+            s_over_t: l.s_over_t,
+            s_over_t_sd: l.s_over_t_sd,
+            realizations: l.realizations,
+            stable: 2 * l.realizations >= m.realizations,
         })
     }));
     write_string_atomic(

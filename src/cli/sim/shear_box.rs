@@ -11,11 +11,12 @@ use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, 
 use crate::cli::Global;
 use crate::dataset::{self, Material, Method, Record};
 use crate::dem::experiment::shear_box::{
-    self, Progress, RunMeasurement, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
+    self, Progress, RunMeasurement, Series, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
 };
+use crate::dem::measure::track::LongerSetSummary;
 use crate::dem::{CrackEvent, Sim};
 use crate::io::{write_atomic, write_string_atomic};
-use crate::report::topview::{TopView, topview_svg};
+use crate::report::topview::{Overlay, TopView, topview_overlay_svg, topview_svg};
 
 /// `summary.json` of a shear-box run.
 #[derive(Debug, Clone, Serialize)]
@@ -31,6 +32,10 @@ pub struct ShearBoxSummary {
     pub result: ShearBoxResult,
     /// ω, S and S/T of the first-generation surface fractures.
     pub measurement: RunMeasurement,
+    /// The longer fractures followed through `measure_series.csv`'s offsets: the mature set's
+    /// ω, S, S/T and where it was taken, the P-shear link; `None` when no offset had two
+    /// longer fractures.
+    pub longer_set: Option<LongerSetSummary>,
     /// SHA-256 of the config text, first 16 hex digits.
     pub config_sha256: String,
     /// Why the point was not added to the dataset, if it was not.
@@ -75,6 +80,7 @@ pub fn run_config(
             setup,
             result,
             measurement,
+            longer_set: None,
             config_sha256: String::new(),
             dataset_note: None,
         },
@@ -194,8 +200,80 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
         s.top_z_m,
         m.measurement.slab_m,
         s.thickness_m,
-    );
+    )
+    .with_measured(m.measurement.region);
     Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
+}
+
+/// The series' outputs in `out`: `measure_series.csv`, `fracture_tracks.csv`,
+/// `longer_set.json` and, at offset index `k` of `view`, `topview_longer.svg` (removed when
+/// stale and there is none). `prefix` starts the top view's title.
+#[allow(clippy::too_many_arguments)]
+pub fn write_series(
+    out: &Path,
+    series: &Series,
+    cracks: &[CrackEvent],
+    drive_start_s: f64,
+    speed_m_s: f64,
+    thickness_m: f64,
+    view: Option<(usize, TopView)>,
+    prefix: &str,
+) -> Result<()> {
+    write_atomic(
+        &out.join("measure_series.csv"),
+        &csv_bytes(series.rows.iter())?,
+    )?;
+    write_atomic(
+        &out.join("fracture_tracks.csv"),
+        &csv_bytes(series.tracking.rows().iter())?,
+    )?;
+    let summary = series.tracking.summary(thickness_m);
+    write_string_atomic(
+        &out.join("longer_set.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    let longer_svg = out.join("topview_longer.svg");
+    if let Some((k, view)) = view {
+        let sets = &series.tracking.offsets[k];
+        let state = match series.tracking.mature_index {
+            Some(m) if m == k => "the mature longer set",
+            _ if summary
+                .as_ref()
+                .is_some_and(|l| l.at_offset_m == sets.offset_m) =>
+            {
+                "the longer set, not mature"
+            }
+            _ => "the tracked sets",
+        };
+        let title = format!(
+            "{prefix}{state} at offset {:.2} % of T",
+            100.0 * sets.offset_over_t
+        );
+        let early = shear_box::cracks_until(cracks, drive_start_s, speed_m_s, sets.offset_m);
+        write_string_atomic(
+            &longer_svg,
+            &topview_overlay_svg(&early, &view, Overlay::Tracked(sets, thickness_m), &title)?,
+        )?;
+    } else if longer_svg.exists() {
+        std::fs::remove_file(&longer_svg)
+            .with_context(|| format!("cannot remove the stale {}", longer_svg.display()))?;
+    }
+    Ok(())
+}
+
+/// The offsets of a run's `progress.csv` after the drive started [m].
+pub fn progress_offsets(out: &Path) -> Result<Vec<f64>> {
+    let pp = out.join("progress.csv");
+    let mut offsets = Vec::new();
+    let mut r =
+        csv::Reader::from_path(&pp).with_context(|| format!("cannot read {}", pp.display()))?;
+    for row in r.deserialize::<std::collections::HashMap<String, String>>() {
+        let row = row.with_context(|| format!("{}: bad row", pp.display()))?;
+        if let Some(o) = row.get("offset_m").and_then(|v| v.parse::<f64>().ok()) {
+            offsets.push(o);
+        }
+    }
+    Ok(offsets.into_iter().filter(|o| *o > 0.0).collect())
 }
 
 /// First 16 hex digits of the SHA-256 of the config file.
@@ -250,12 +328,36 @@ pub fn finish(
         &offsets,
         &cfg.measure,
     )?;
-    write_atomic(&out.join("measure_series.csv"), &csv_bytes(series.iter())?)?;
     let title = format!(
         "{stem}: cracks up to offset {:.2} % of T, top slab",
         100.0 * summary.measurement.at_offset_over_t
     );
     write_string_atomic(&out.join("topview.svg"), &topview(summary, cracks, &title)?)?;
+    summary.longer_set = series.tracking.summary(summary.setup.thickness_m);
+    let s = &summary.setup;
+    let view = series.tracking.chosen_index().map(|k| {
+        (
+            k,
+            TopView::of_box(
+                (s.lower_m[0], s.upper_m[0]),
+                (s.lower_m[1], s.upper_m[1]),
+                s.top_z_m,
+                series.measurements[k].slab_m,
+                s.thickness_m,
+            )
+            .with_measured(series.measurements[k].region),
+        )
+    });
+    write_series(
+        out,
+        &series,
+        cracks,
+        summary.result.drive_start_s,
+        summary.spec.speed_m_s,
+        s.thickness_m,
+        view,
+        &format!("{stem}: "),
+    )?;
     summary.dataset_note = None;
     if let Some(path) = dataset {
         match dataset_record(summary, stem) {
@@ -285,6 +387,10 @@ pub fn finish(
     g.info(format!(
         "{stem}: {}",
         crate::cli::measure::summary_line(&summary.measurement)
+    ));
+    g.info(format!(
+        "{stem}: {}",
+        longer_line(summary.longer_set.as_ref())
     ));
     Ok(())
 }
@@ -330,16 +436,7 @@ pub fn remeasure(
         spec
     );
     let cracks = super::cracks_file::read(out)?;
-    let pp = out.join("progress.csv");
-    let mut offsets = Vec::new();
-    let mut r =
-        csv::Reader::from_path(&pp).with_context(|| format!("cannot read {}", pp.display()))?;
-    for row in r.deserialize::<std::collections::HashMap<String, String>>() {
-        let row = row.with_context(|| format!("{}: bad row", pp.display()))?;
-        if let Some(o) = row.get("offset_m").and_then(|v| v.parse::<f64>().ok()) {
-            offsets.push(o);
-        }
-    }
+    let offsets = progress_offsets(out)?;
     let measurement = shear_box::measure_run(
         &cracks,
         shear_box::layer_of(&stored.setup),
@@ -354,6 +451,7 @@ pub fn remeasure(
         setup: stored.setup,
         result: stored.result,
         measurement,
+        longer_set: None,
         config_sha256: run_sha256(config, seed)?,
         dataset_note: None,
     };
@@ -438,4 +536,36 @@ pub fn run_and_write(
         out.display()
     ));
     Ok(summary)
+}
+
+/// One line on the longer set: where it was taken, its ω, S/T, the P-shear link.
+pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
+    let Some(l) = l else {
+        return "longer set: no offset with two longer fractures".into();
+    };
+    let f = |v: Option<f64>, d: usize| {
+        v.map(|x| format!("{x:.d$}"))
+            .unwrap_or_else(|| "n/a".into())
+    };
+    format!(
+        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {} between successive longer ({} arrested); P-shears link Riedels {}",
+        if l.mature { "mature" } else { "NOT mature" },
+        l.at_offset_over_t,
+        l.longer.n,
+        f(l.longer.omega_mean_deg, 1),
+        f(l.longer.omega_sd_deg, 1),
+        f(l.longer.s_over_t_mean, 2),
+        f(l.longer.s_over_t_sd, 2),
+        l.all.n,
+        f(l.all.s_over_t_mean, 2),
+        f(l.between_mean, 1),
+        f(l.between_arrested_fraction.map(|x| 100.0 * x), 0) + " %",
+        match l.p_link_offset_over_t {
+            Some(o) => format!("from offset {o:.3} T"),
+            None => format!(
+                "nowhere in the series (a link at {} isolated offsets)",
+                l.n_p_link_offsets
+            ),
+        }
+    )
 }
