@@ -310,18 +310,21 @@ pub fn sweep(
     Ok(swept)
 }
 
-/// The dataset row of a config from its realizations' mean, or why there is none.
+/// The dataset row of a config from its realizations' mean, or why there is none. The point is
+/// the **longer set at maturity** (Table 2's S is "the spacing S between the longer ones"),
+/// averaged over the realizations whose tracking found a mature longer set; it is kept when at
+/// least half of the realizations did. The first generation stays in the tables only.
 pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, String> {
-    let (Some(omega), Some(st)) = (mean.omega_deg, mean.s_over_t) else {
+    let Some(l) = mean.longer else {
         return Err(format!(
-            "no stable measurement in {} realization(s)",
+            "no mature longer set in {} realization(s)",
             mean.realizations
         ));
     };
-    if !mean.stable {
+    if 2 * l.realizations < mean.realizations {
         return Err(format!(
-            "only {} of {} realizations stable (at least half are needed)",
-            mean.stable_realizations, mean.realizations
+            "a mature longer set in only {} of {} realizations (at least half are needed)",
+            l.realizations, mean.realizations
         ));
     }
     let seeds = seeds
@@ -337,24 +340,24 @@ pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, Str
         mode: mean.mode,
         mode_angle: mean.theta_deg.to_radians(),
         thickness: Some(mean.thickness_m),
-        spacing: Some(st * mean.thickness_m),
+        spacing: Some(l.s_over_t * mean.thickness_m),
         length_unit: Some("m".into()),
-        s_over_t: st,
-        omega: omega.to_radians(),
-        omega_sd: mean.omega_sd_deg.map(f64::to_radians),
-        s_over_t_sd: mean.s_over_t_sd,
+        s_over_t: l.s_over_t,
+        omega: l.omega_deg.to_radians(),
+        omega_sd: l.omega_sd_deg.map(f64::to_radians),
+        s_over_t_sd: l.s_over_t_sd,
         note: format!(
-            "{} realizations (seeds {seeds}), {} stable; mean over the stable ones, sd {}; {:.1} diameters across T; {} particles; measured at offset {:.4} T",
+            "longer set at maturity; {} realizations (seeds {seeds}), {} with a mature longer set; mean over those, sd {}; {:.1} diameters across T; {} particles; mean maturity offset {:.4} T",
             mean.realizations,
-            mean.stable_realizations,
-            if mean.stable_realizations >= 2 {
+            l.realizations,
+            if l.realizations >= 2 {
                 "between realizations"
             } else {
-                "over the fractures of the one stable run"
+                "over the fractures of the one run"
             },
             mean.diameters_across_t,
             mean.particles,
-            mean.offset_over_t
+            l.offset_over_t
         ),
     })
 }

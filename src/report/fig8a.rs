@@ -123,7 +123,7 @@ fn draw<'a>(
         .axis_desc_style(("sans-serif", 15))
         .label_style(("sans-serif", 13))
         .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.1}"))
         .draw()?;
     let law = ArctanLaw::PUBLISHED;
     chart.draw_series(DashedLineSeries::new(
@@ -191,8 +191,8 @@ fn draw<'a>(
     for p in points {
         let (px, py) = chart.backend_coord(&(p.omega_deg, p.s_over_t));
         let text = p.id.replace("Tref", "T");
-        let w = (text.chars().count() as i32) * 6 + 2;
-        let h = 12;
+        let w = (text.chars().count() as i32) * 7 + 4;
+        let h = 13;
         let mut y = py - 14;
         let x = px + 7;
         for _ in 0..20 {
@@ -241,10 +241,12 @@ fn draw<'a>(
         }
         y += 40;
     }
-    side.draw(&PathElement::new(
-        vec![(6, y), (26, y)],
-        BLACK.stroke_width(1),
-    ))?;
+    for x in [6, 14, 22] {
+        side.draw(&PathElement::new(
+            vec![(x, y), (x + 5, y)],
+            BLACK.stroke_width(1),
+        ))?;
+    }
     side.draw(&Text::new("Equation 8, published", (30, y - 7), lf.clone()))?;
     y += 36;
     if points.iter().any(|p| !p.stable) {
