@@ -155,22 +155,17 @@ pub fn bootstrap(
         *c = [quantile_sorted(&v, 0.025), quantile_sorted(&v, 0.975)];
     }
     let laws: Vec<(ArctanLaw, f64)> = ok.iter().map(|(r, e)| (r.params, *e)).collect();
-    let mut curve = Vec::with_capacity(laws.len());
-    let mut pred = Vec::with_capacity(laws.len());
+    // One grid point per task: each sorts its own values, so the band does not depend on the
+    // number of threads.
     let band = b
         .grid_deg
-        .iter()
+        .par_iter()
         .map(|&deg| {
             let w = deg.to_radians();
-            curve.clear();
-            pred.clear();
-            for (l, e) in &laws {
-                let v = l.eval(w);
-                curve.push(v);
-                pred.push(v + e);
-            }
-            curve.sort_by(f64::total_cmp);
-            pred.sort_by(f64::total_cmp);
+            let mut curve: Vec<f64> = laws.iter().map(|(l, _)| l.eval(w)).collect();
+            let mut pred: Vec<f64> = curve.iter().zip(&laws).map(|(v, (_, e))| v + e).collect();
+            curve.sort_unstable_by(f64::total_cmp);
+            pred.sort_unstable_by(f64::total_cmp);
             BandPoint {
                 omega_deg: deg,
                 fit: main.params.eval(w),
