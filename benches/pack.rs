@@ -33,6 +33,42 @@ fn cpu_s() -> f64 {
     }
 }
 
+/// The aggregate `cpu` line of `/proc/stat`: (total, idle + iowait, steal) [ticks].
+fn proc_stat() -> Option<(f64, f64, f64)> {
+    let text = std::fs::read_to_string("/proc/stat").ok()?;
+    let v: Vec<f64> = text
+        .lines()
+        .next()?
+        .split_whitespace()
+        .skip(1)
+        .take(8)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    (v.len() == 8).then(|| (v.iter().sum(), v[3] + v[4], v[7]))
+}
+
+/// How busy the machine was between two `/proc/stat` samples, beside this process's `cpu`
+/// seconds: "machine 97 % busy (this bench 50 %, others 47 %), steal 3 %".
+fn busy(a: Option<(f64, f64, f64)>, b: Option<(f64, f64, f64)>, cpu: f64) -> String {
+    let (Some(a), Some(b)) = (a, b) else {
+        return "machine load unknown".into();
+    };
+    let total = b.0 - a.0;
+    if total <= 0.0 {
+        return "machine load unknown".into();
+    }
+    let busy = 1.0 - (b.1 - a.1) / total;
+    // 100 ticks per second per core
+    let ours = cpu * 100.0 / total;
+    format!(
+        "machine {:.0} % busy (this bench {:.0} %, others {:.0} %), steal {:.0} %",
+        100.0 * busy,
+        100.0 * ours,
+        100.0 * (busy - ours).max(0.0),
+        100.0 * (b.2 - a.2) / total
+    )
+}
+
 fn load() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
@@ -96,7 +132,7 @@ fn main() {
                 .build()
                 .unwrap();
             let s = spec(n, seed);
-            let (t0, c0) = (Instant::now(), cpu_s());
+            let (t0, c0, st0) = (Instant::now(), cpu_s(), proc_stat());
             let (_, rep) = pool
                 .install(|| {
                     if v1 {
@@ -106,18 +142,20 @@ fn main() {
                     }
                 })
                 .unwrap();
-            let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+            let (wall, cpu, st1) = (t0.elapsed().as_secs_f64(), cpu_s() - c0, proc_stat());
             println!(
                 "n≈{n} ({} spheres, R̄ = {:.3} m), {th} thread(s): {wall:.1} s wall, {cpu:.1} s CPU; \
-                 porosity {:.4}, max overlap {:.4} R, mean overlap {:.5} R, contacts/sphere {:.2}; {} sweeps, {} neighbour builds",
+                 porosity {:.4}, max overlap {:.4} R, mean overlap {:.5} R, contacts/sphere {:.2}, bonds/sphere (γ 1.3) {:.2}; {} sweeps, {} neighbour builds; {}",
                 rep.n_spheres,
                 s.mean_radius_m,
                 rep.porosity,
                 rep.max_overlap_rel,
                 rep.mean_overlap_rel,
                 rep.contacts_per_sphere,
+                rep.bonds_per_sphere,
                 rep.sweeps,
-                rep.neighbour_builds
+                rep.neighbour_builds,
+                busy(st0, st1, cpu)
             );
         }
     }

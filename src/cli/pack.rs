@@ -115,6 +115,10 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
                 rep.contacts_per_sphere
             );
             println!(
+                "bonds:     {:.2} per sphere at γ_int = 1.3 (D ≤ 1.3·(Ri + Rj))",
+                rep.bonds_per_sphere
+            );
+            println!(
                 "generator: version {}, {} sweeps, {} neighbour-list builds",
                 packing::GENERATOR_VERSION,
                 rep.sweeps,

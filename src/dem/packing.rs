@@ -223,6 +223,10 @@ pub struct GenerateReport {
     pub mean_overlap_rel: f64,
     /// Mean number of touching neighbours per sphere (pairs with D ≤ 1.001·(Ri + Rj)) [-].
     pub contacts_per_sphere: f64,
+    /// Mean number of neighbours with D ≤ 1.3·(Ri + Rj) per sphere: the bonds per sphere at the
+    /// default interaction range γ_int = 1.3 [-] (0 in reports older than generator version 2).
+    #[serde(default)]
+    pub bonds_per_sphere: f64,
     /// Relaxation sweeps in all stages [-] (0 in reports of generator version 1).
     #[serde(default)]
     pub sweeps: usize,
@@ -268,7 +272,8 @@ impl GenerateSpec {
 /// caches generated packings, so bump it whenever the packing of a given spec changes.
 ///
 /// 1: growth in 40 stages × ≤ 60 Jacobi sweeps + ≤ 3000 final sweeps, cell list every sweep
-/// (kept as [`super::packing_v1::generate`]). 2: [`generate`], Morton order, Verlet list.
+/// (kept as [`super::packing_v1::generate`]). 2: [`generate`]: Morton order, Verlet list,
+/// over-relaxation, 10 growth stages ending on an overlap criterion.
 pub const GENERATOR_VERSION: u32 = 2;
 
 /// How [`generate_with`] grows and relaxes the spheres. The defaults are the measured choice of
@@ -517,6 +522,7 @@ pub fn generate_with(
         max_overlap_rel: max_ov,
         mean_overlap_rel: mean_ov,
         contacts_per_sphere: contacts,
+        bonds_per_sphere: bonds_per_sphere(&pk),
         sweeps,
         neighbour_builds: builds,
     };
@@ -661,6 +667,12 @@ fn sweep(
     (ov_max, moved)
 }
 
+/// 2·(pairs with D ≤ 1.3·(Ri + Rj))/N [-].
+pub(crate) fn bonds_per_sphere(p: &Packing) -> f64 {
+    let pairs = super::grid::pairs_within(&p.pos, &p.radius, 1.3, 0.0);
+    2.0 * pairs.len() as f64 / p.radius.len().max(1) as f64
+}
+
 pub(crate) fn overlap_stats(pos: &[V3], radius: &[f64]) -> (f64, f64, f64) {
     let pairs = super::grid::pairs_within(pos, radius, 1.001, 0.0);
     let mut max_ov: f64 = 0.0;
@@ -765,9 +777,14 @@ mod tests {
         pub const MAX_OVERLAP: f64 = 0.05;
         /// Contacts per sphere of v2 against v1, relative [-].
         pub const CONTACTS_VS_V1: f64 = 0.15;
+        /// Neighbours within 1.3·(Ri + Rj) per sphere (the bonds) of v2 against v1, relative [-].
+        pub const BONDS_VS_V1: f64 = 0.05;
         /// Normalised autocorrelation of the y-density that a period would exceed [-] (the noise
         /// of 200 bins has sd ≈ 0.07).
         pub const PERIOD_PEAK: f64 = 0.35;
+        /// What a packing made of four copies of one cell must exceed [-]: at the cell's length
+        /// the autocorrelation is ≈ (n_bins − cell bins)/n_bins = 0.75 (0.72 measured).
+        pub const PERIOD_CAUGHT: f64 = 0.5;
     }
 
     #[test]
@@ -832,6 +849,8 @@ mod tests {
         assert!(r2.max_overlap_rel < tol::MAX_OVERLAP, "{r2:?}");
         let rel = (r2.contacts_per_sphere - r1.contacts_per_sphere).abs() / r1.contacts_per_sphere;
         assert!(rel < tol::CONTACTS_VS_V1, "v2 {r2:?}\nv1 {r1:?}");
+        let rel = (r2.bonds_per_sphere - r1.bonds_per_sphere).abs() / r1.bonds_per_sphere;
+        assert!(rel < tol::BONDS_VS_V1, "v2 {r2:?}\nv1 {r1:?}");
     }
 
     #[test]
@@ -899,6 +918,7 @@ mod tests {
                 .fold(f64::NEG_INFINITY, f64::max)
         };
         let ac = peak(&pk);
+        eprintln!("y-autocorrelation peak of the generated packing: {ac:.3}");
         assert!(ac < tol::PERIOD_PEAK, "generated packing: peak {ac}");
         // the same box filled with four copies of a cell l/4 long, as MODEL-NOTES' Yade box was
         let cell = GenerateSpec {
@@ -914,8 +934,9 @@ mod tests {
             }
         }
         let ac = peak(&tiled);
+        eprintln!("y-autocorrelation peak of the tiled packing: {ac:.3}");
         assert!(
-            ac > 2.0 * tol::PERIOD_PEAK,
+            ac > tol::PERIOD_CAUGHT,
             "periodic packing missed: peak {ac}"
         );
     }

@@ -41,6 +41,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Packing, GenerateReport), DemErr
         max_overlap_rel: max_ov,
         mean_overlap_rel: mean_ov,
         contacts_per_sphere: contacts,
+        bonds_per_sphere: super::packing::bonds_per_sphere(&pk),
         sweeps,
         neighbour_builds: sweeps,
     };
