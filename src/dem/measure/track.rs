@@ -33,7 +33,8 @@
 //!           most of them arrested; the harmonic rule choosing 2S on a set of similar
 //!           fractures gives a longer set equal to the all set (0 per gap) and S_longer = S_all
 //! P-link    successive longer fractures A, B are linked when a straight strip within 30° of
-//!           the fault (≤ 10° towards the Riedels' strike) joins a point of A to a point of B
+//!           the fault (≤ 10° towards the Riedels' strike, and ≥ 20° off it) joins a point of A
+//!           to a point of B
 //!           and holds more cracks than the background by 5 √(background + 1), at least half
 //!           the Riedels' own cracks per metre, the excess spread along its whole length (see
 //!           [`p_link`]); the series flags the first offset from which a link is found at
@@ -54,9 +55,11 @@ pub const LENGTH_WINDOW: usize = 3;
 /// A P-shear strip makes at most this angle with the fault trace (the y axis) on the side
 /// opposite to the Riedels (P-shears are antithetic to R in angle) [deg].
 pub const P_MAX_ANGLE_DEG: f64 = 30.0;
-/// … and at most this angle on the Riedels' side, so that a strip stays well off their strike
-/// (≥ 20° at ω ≥ 30°) [deg].
+/// … and at most this angle on the Riedels' side [deg] …
 pub const P_MAX_SYNTHETIC_ANGLE_DEG: f64 = 10.0;
+/// … and never closer than this to the Riedels' own strike (A's ω), so that a strip never runs
+/// along a Riedel (at ω = 16° the strips stop at −4°) [deg].
+pub const P_MIN_OFF_STRIKE_DEG: f64 = 20.0;
 /// Step of the P-shear strip angles [deg].
 pub const P_ANGLE_STEP_DEG: f64 = 2.0;
 /// Half-width of a P-shear strip in u-bins (as a fracture's strip) [-].
@@ -610,7 +613,8 @@ fn sets_at(
 ///
 /// ```text
 /// strip     from a point p on A's segment (every bin along it) at angle θ to +y, θ·sense in
-///           [−P_MAX_ANGLE_DEG, P_MAX_SYNTHETIC_ANGLE_DEG] in steps of P_ANGLE_STEP_DEG, to
+///           [−P_MAX_ANGLE_DEG, min(P_MAX_SYNTHETIC_ANGLE_DEG, |ω_A| − P_MIN_OFF_STRIKE_DEG)]
+///           in steps of P_ANGLE_STEP_DEG, to
 ///           where it meets B's line, which must be on B's segment (± 1 bin); half-width
 ///           P_STRIP_BINS bins
 /// cracks    the measured cracks (slab, region) formed up to the offset, not in A or B
@@ -679,9 +683,12 @@ pub fn p_link(
     let (pb, db) = seg(fb);
     let len_a = fa.length_m.max(bin);
     let n_along = (len_a / bin).ceil() as usize + 1;
-    let n_ang =
-        ((P_MAX_ANGLE_DEG + P_MAX_SYNTHETIC_ANGLE_DEG) / P_ANGLE_STEP_DEG).round() as usize + 1;
     let sense = if fa.omega_deg < 0.0 { -1.0 } else { 1.0 };
+    let max_synthetic = P_MAX_SYNTHETIC_ANGLE_DEG.min(fa.omega_deg.abs() - P_MIN_OFF_STRIKE_DEG);
+    if max_synthetic < -P_MAX_ANGLE_DEG {
+        return false;
+    }
+    let n_ang = ((P_MAX_ANGLE_DEG + max_synthetic) / P_ANGLE_STEP_DEG).floor() as usize + 1;
     let tol_b = bin / fb.length_m.max(bin);
     let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
     for ia in 0..n_along {
