@@ -71,6 +71,23 @@ pub fn case_indices(seed: u64, index: usize, n: usize) -> Vec<usize> {
     (0..n).map(|_| r.random_range(0..n)).collect()
 }
 
+/// Quantile `q` ∈ [0, 1] of unsorted data, as [`quantile_sorted`] would give on the sorted data
+/// (type 7), by selection instead of a full sort (O(n)). Reorders `v`.
+pub fn quantile_select(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let h = (v.len() - 1) as f64 * q;
+    let lo = h.floor() as usize;
+    let (_, x_lo, right) = v.select_nth_unstable_by(lo, f64::total_cmp);
+    let x_lo = *x_lo;
+    if h == lo as f64 || right.is_empty() {
+        return x_lo;
+    }
+    let x_hi = right.iter().copied().min_by(f64::total_cmp).unwrap_or(x_lo);
+    x_lo + (h - lo as f64) * (x_hi - x_lo)
+}
+
 /// Run the bootstrap of `main` (the fit of `set` with `opts`). `on_done` is called after each
 /// replicate (for a progress bar); it must be cheap and thread-safe.
 pub fn bootstrap(
@@ -164,16 +181,14 @@ pub fn bootstrap(
             let w = deg.to_radians();
             let mut curve: Vec<f64> = laws.iter().map(|(l, _)| l.eval(w)).collect();
             let mut pred: Vec<f64> = curve.iter().zip(&laws).map(|(v, (_, e))| v + e).collect();
-            curve.sort_unstable_by(f64::total_cmp);
-            pred.sort_unstable_by(f64::total_cmp);
             BandPoint {
                 omega_deg: deg,
                 fit: main.params.eval(w),
-                lo: quantile_sorted(&curve, 0.025),
-                median: quantile_sorted(&curve, 0.5),
-                hi: quantile_sorted(&curve, 0.975),
-                pred_lo: quantile_sorted(&pred, 0.025),
-                pred_hi: quantile_sorted(&pred, 0.975),
+                lo: quantile_select(&mut curve, 0.025),
+                median: quantile_select(&mut curve, 0.5),
+                hi: quantile_select(&mut curve, 0.975),
+                pred_lo: quantile_select(&mut pred, 0.025),
+                pred_hi: quantile_select(&mut pred, 0.975),
             }
         })
         .collect();
@@ -208,6 +223,24 @@ pub fn bootstrap_warnings(b: &Bootstrap) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn selection_gives_the_sorted_quantiles() {
+        let mut r = crate::rng::stream(3, 0);
+        for n in [1usize, 2, 5, 40, 41, 1000] {
+            let v: Vec<f64> = (0..n).map(|_| r.random::<f64>()).collect();
+            let mut s = v.clone();
+            s.sort_by(f64::total_cmp);
+            for q in [0.0, 0.025, 0.16, 0.5, 0.84, 0.975, 1.0] {
+                let mut w = v.clone();
+                assert_eq!(
+                    quantile_select(&mut w, q),
+                    quantile_sorted(&s, q),
+                    "n {n} q {q}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn quantiles_interpolate() {
