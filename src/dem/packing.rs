@@ -296,7 +296,8 @@ pub struct Schedule {
     /// `stage_sweeps`).
     pub stage_overlap: f64,
     /// The final stage ends once the largest overlap is below this fraction of the smaller
-    /// radius of its pair [-]. Default 0.001, what version 1 reached in 3000 sweeps.
+    /// radius of its pair [-]. Default 0.001 (version 1 always ran its 3000 final sweeps and
+    /// ended at 0.0001–0.001).
     pub final_overlap: f64,
     /// Any stage ends once no sphere moved more than this many mean radii in a sweep [-].
     /// Default 1e-5.
