@@ -19,9 +19,14 @@
 //!   peak's phase. See [`spectral`] for the statistic and its significance.
 //! - [`MeasureMethod::Dbscan`]: the steps below.
 //!
+//! [`track`] follows the fractures of a series of measurements (increasing offsets) and
+//! measures both the set of all fractures and the longer ones at each.
+//!
 //! # Steps of the DBSCAN method
 //! ```text
-//! 1. select     z ≥ top_z − slab,  |x| ≤ band,  step ≤ max_step   (finite x, y only)
+//! 1. select     z ≥ top_z − slab,  |x| ≤ band,  step ≤ max_step   (finite x, y only),
+//!               ≥ end_margin from the end walls and ≥ side_margin from the side walls
+//!               (when the layer's extent is known)
 //! 2. cluster    DBSCAN in (x, y), eps = link_m, min_points        (cell list, O(n))
 //! 3. fit        per cluster: centroid, 2×2 covariance, principal axis (closed form)
 //!               ω, length = extent along the axis, width = sd across, elongation = sd along / sd across
