@@ -12,6 +12,7 @@ pub mod measure;
 pub mod pack;
 pub mod report;
 pub mod sim;
+pub mod slurm;
 pub mod sweep;
 pub mod thickness;
 pub mod traces;

@@ -7,15 +7,21 @@
 //! in its own folder `OUT_ROOT/<id>`. A run whose folder already holds a `summary.json` with the
 //! run's config hash is not simulated again (it is measured again, which takes seconds);
 //! `--force` reruns it. `--measure-only` never simulates; `--list` prints the runs and their state.
+//!
+//! Beyond one machine: `--task N` runs run N of the list alone (no tables), `--slurm` writes an
+//! `sbatch` array script with one task per run to do (`--submit` submits it), and `--collect`
+//! measures the finished runs and writes the same tables as a local sweep, naming the runs that
+//! are missing or failed. A simulating run holds `running.json` in its folder (host, pid, a
+//! heartbeat every [`HEARTBEAT_S`] s); a run that failed leaves `failed.txt`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 
-use super::Global;
 use super::sim::shear_box::ShearBoxSummary;
 use super::sim::{self, ExperimentConfig, Outcome, SimConfig};
+use super::{Global, slurm};
 use crate::dataset::{EchelonSet, Material, Method, Record};
 use crate::io::write_string_atomic;
 use crate::report::dem::{
@@ -32,7 +38,7 @@ pub struct SweepArgs {
     #[arg(required = true)]
     pub configs: Vec<PathBuf>,
     /// Each run writes into OUT_ROOT/<config stem> (with --seeds: OUT_ROOT/<config stem>/seed<N>).
-    #[arg(long, default_value = "sims/out/table2")]
+    #[arg(long, visible_alias = "out", default_value = "sims/out/table2")]
     pub out_root: PathBuf,
     /// Packing seeds: run every config once per seed (realizations), e.g. `1-4` or `1,3,7`.
     /// The seed replaces the one of the config's `[packing.shear_box]` (or `[packing.generate]`).
@@ -63,6 +69,42 @@ pub struct SweepArgs {
     /// Poisson's ratio for Equation 7 and Pollard's curve [-] (the paper gives none).
     #[arg(long, default_value_t = DEFAULT_POISSON)]
     pub poisson: f64,
+    /// Run only run N of the list (1-based, the order of `--list`; an array task's
+    /// $SLURM_ARRAY_TASK_ID) and write no tables (`--collect` does).
+    #[arg(long, conflicts_with_all = ["list", "measure_only", "collect", "slurm"])]
+    pub task: Option<usize>,
+    /// Measure the finished runs and write the tables of a local sweep; name the runs that are
+    /// missing (pending, running, stale) or failed, and exit 1 when there are any.
+    #[arg(long, conflicts_with_all = ["list", "measure_only", "force", "slurm"])]
+    pub collect: bool,
+    /// Write OUT_ROOT/slurm/<job name>.sbatch, a Slurm array job with one task per run to do
+    /// (not done, not running; with --force: every run).
+    #[arg(long, conflicts_with_all = ["list", "measure_only"])]
+    pub slurm: bool,
+    /// Submit the script with `sbatch` (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+    /// CPUs of each array task (its --threads) (with --slurm).
+    #[arg(long, default_value_t = 1, requires = "slurm")]
+    pub cpus_per_task: usize,
+    /// Time limit of each task, sbatch's --time (e.g. `02:00:00`) (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub time: Option<String>,
+    /// Memory of each task, sbatch's --mem (e.g. `4G`) (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub mem: Option<String>,
+    /// Slurm partition (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    /// Slurm account (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub account: Option<String>,
+    /// At most N tasks at once (`--array=...%N`) (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub throttle: Option<usize>,
+    /// The job's name, also the script's file name (with --slurm).
+    #[arg(long, default_value = "riedel-sweep", requires = "slurm")]
+    pub job_name: String,
 }
 
 /// The seeds of `--seeds`, in the order given.
@@ -124,10 +166,164 @@ pub struct PlannedRun {
 pub enum RunState {
     /// No finished run in its folder.
     Pending,
+    /// Simulating now, in another process (who and since when).
+    Running(String),
     /// A finished run of this config and seed (`summary.json` with its hash).
     Done,
+    /// Its last simulation failed or was stopped (why): it will be rerun.
+    Failed(String),
     /// A finished run of another config text or seed (stored hash given): it will be rerun.
     Stale(String),
+}
+
+impl RunState {
+    /// The state as `--list` prints it.
+    pub fn label(&self) -> String {
+        match self {
+            RunState::Pending => "pending".into(),
+            RunState::Running(who) => format!("running ({who})"),
+            RunState::Done => "done".into(),
+            RunState::Failed(why) => format!("failed ({why})"),
+            RunState::Stale(h) => format!("stale (hash {h})"),
+        }
+    }
+}
+
+/// The marker of a simulating run, in its folder.
+pub const RUNNING_FILE: &str = "running.json";
+/// The note of a failed run, in its folder.
+pub const FAILED_FILE: &str = "failed.txt";
+/// A simulating run touches its `running.json` this often [s].
+pub const HEARTBEAT_S: u64 = 30;
+/// A `running.json` untouched for this long belongs to a process that is gone [s].
+pub const HEARTBEAT_LOST_S: u64 = 10 * HEARTBEAT_S;
+
+/// This host's name (for `running.json`).
+pub fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown-host".into())
+}
+
+/// Who holds a run, from its `running.json`.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct RunningMarker {
+    /// Host of the process.
+    pub host: String,
+    /// Its process id.
+    pub pid: u32,
+    /// Slurm job and array task (`JOB_TASK`), when run by one.
+    pub slurm: Option<String>,
+}
+
+/// Whether the holder of a marker is gone: its heartbeat is older than [`HEARTBEAT_LOST_S`], or
+/// it ran on this host and its process no longer exists.
+pub fn marker_is_dead(m: &RunningMarker, age_s: f64, this_host: &str, pid_alive: bool) -> bool {
+    age_s > HEARTBEAT_LOST_S as f64 || (m.host == this_host && !pid_alive)
+}
+
+/// A run's `running.json` while it simulates: written at start, touched by a heartbeat thread,
+/// removed at the end; a failure (or a panic, on drop) leaves `failed.txt` instead.
+pub struct RunGuard {
+    dir: PathBuf,
+    stop: std::sync::Arc<(std::sync::Mutex<bool>, std::sync::Condvar)>,
+    beat: Option<std::thread::JoinHandle<()>>,
+    finished: bool,
+}
+
+impl RunGuard {
+    /// Take the run in `dir` (clears an earlier `failed.txt`).
+    pub fn start(dir: &Path) -> Result<RunGuard> {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create run folder {}", dir.display()))?;
+        let m = RunningMarker {
+            host: hostname(),
+            pid: std::process::id(),
+            slurm: std::env::var("SLURM_ARRAY_JOB_ID")
+                .ok()
+                .zip(std::env::var("SLURM_ARRAY_TASK_ID").ok())
+                .map(|(j, t)| format!("{j}_{t}")),
+        };
+        let p = dir.join(RUNNING_FILE);
+        write_string_atomic(&p, &(serde_json::to_string_pretty(&m)? + "\n"))?;
+        let f = dir.join(FAILED_FILE);
+        if f.exists() {
+            std::fs::remove_file(&f).with_context(|| format!("cannot remove {}", f.display()))?;
+        }
+        let stop = std::sync::Arc::new((std::sync::Mutex::new(false), std::sync::Condvar::new()));
+        let s2 = stop.clone();
+        let beat = std::thread::spawn(move || {
+            let (lock, cv) = &*s2;
+            let mut done = lock.lock().unwrap();
+            while !*done {
+                let (d, timeout) = cv
+                    .wait_timeout(done, std::time::Duration::from_secs(HEARTBEAT_S))
+                    .unwrap();
+                done = d;
+                if timeout.timed_out()
+                    && let Ok(file) = std::fs::File::options().write(true).open(&p)
+                {
+                    let _ = file.set_modified(std::time::SystemTime::now());
+                }
+            }
+        });
+        Ok(RunGuard {
+            dir: dir.to_path_buf(),
+            stop,
+            beat: Some(beat),
+            finished: false,
+        })
+    }
+
+    fn stop_beat(&mut self) {
+        let (lock, cv) = &*self.stop;
+        *lock.lock().unwrap() = true;
+        cv.notify_all();
+        if let Some(h) = self.beat.take() {
+            let _ = h.join();
+        }
+    }
+
+    /// The run finished: remove `running.json`.
+    pub fn done(mut self) -> Result<()> {
+        self.stop_beat();
+        self.finished = true;
+        let p = self.dir.join(RUNNING_FILE);
+        std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))
+    }
+
+    /// The run failed: `failed.txt` says why, `running.json` goes.
+    pub fn failed(mut self, why: &str) -> Result<()> {
+        self.stop_beat();
+        self.finished = true;
+        self.note_failure(why)
+    }
+
+    fn note_failure(&self, why: &str) -> Result<()> {
+        write_string_atomic(
+            &self.dir.join(FAILED_FILE),
+            &format!(
+                "{}\nhost {} pid {}\n",
+                why.trim(),
+                hostname(),
+                std::process::id()
+            ),
+        )?;
+        let _ = std::fs::remove_file(self.dir.join(RUNNING_FILE));
+        Ok(())
+    }
+}
+
+impl Drop for RunGuard {
+    fn drop(&mut self) {
+        if !self.finished {
+            self.stop_beat();
+            let _ = self.note_failure("stopped before the end (panic)");
+        }
+    }
 }
 
 /// Expand configs × seeds into runs (config order, then seed order).
@@ -174,8 +370,39 @@ pub fn plan(
     Ok(runs)
 }
 
-/// The state of a planned run, from its folder's `summary.json`.
+/// The state of a planned run, from its folder: `running.json` (held by a live process:
+/// running; by one that is gone: failed), `failed.txt`, then `summary.json`.
 pub fn run_state(r: &PlannedRun) -> Result<RunState> {
+    let m = r.out.join(RUNNING_FILE);
+    if let Ok(text) = std::fs::read_to_string(&m) {
+        let marker: RunningMarker = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a run marker (JSON)", m.display()))?;
+        let age = std::fs::metadata(&m)
+            .and_then(|md| md.modified())
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .map_or(0.0, |d| d.as_secs_f64());
+        let alive = Path::new(&format!("/proc/{}", marker.pid)).exists();
+        let who = format!(
+            "host {} pid {}{}",
+            marker.host,
+            marker.pid,
+            marker
+                .slurm
+                .as_ref()
+                .map_or(String::new(), |j| format!(" slurm {j}"))
+        );
+        return Ok(if marker_is_dead(&marker, age, &hostname(), alive) {
+            RunState::Failed(format!("stopped: {who} is gone, heartbeat {age:.0} s ago"))
+        } else {
+            RunState::Running(who)
+        });
+    }
+    let f = r.out.join(FAILED_FILE);
+    if let Ok(text) = std::fs::read_to_string(&f) {
+        let first = text.lines().next().unwrap_or("").trim();
+        return Ok(RunState::Failed(first.replace(',', ";")));
+    }
     let p = r.out.join("summary.json");
     if !p.exists() {
         return Ok(RunState::Pending);
@@ -259,6 +486,15 @@ pub fn sweep(
             );
         };
         let state = run_state(r)?;
+        if let RunState::Running(who) = &state {
+            g.info(format!(
+                "[{}/{}] {}: running elsewhere ({who}), left out",
+                k + 1,
+                runs.len(),
+                r.id
+            ));
+            continue;
+        }
         if measure_only && state == RunState::Pending {
             g.info(format!(
                 "[{}/{}] {}: no finished run in {} (left out)",
@@ -284,9 +520,21 @@ pub fn sweep(
         ));
         let name = r.id.replace('/', " ");
         let summary = if simulate {
-            match sim::run_loaded(&r.config, &cfg, r.seed, &name, &r.out, None, g)? {
-                Outcome::ShearBox(s) => *s,
-                Outcome::Uniaxial(_) => unreachable!("checked above"),
+            let guard = RunGuard::start(&r.out)?;
+            match sim::run_loaded(&r.config, &cfg, r.seed, &name, &r.out, None, g) {
+                Ok(Outcome::ShearBox(s)) => {
+                    guard.done()?;
+                    *s
+                }
+                Ok(Outcome::Uniaxial(_)) => unreachable!("checked above"),
+                Err(e) => {
+                    guard.failed(&format!("{e:#}"))?;
+                    return Err(e.context(format!(
+                        "run {} failed (noted in {})",
+                        r.id,
+                        r.out.join(FAILED_FILE).display()
+                    )));
+                }
             }
         } else {
             sim::shear_box::remeasure(&cfg, &spec, &r.config, r.seed, &name, &r.out, None, g)?
@@ -487,6 +735,120 @@ pub fn write_sweep_outputs(
     Ok(means)
 }
 
+/// The arguments that make the same list of runs (configs, `--seeds`, `--out-root`, and
+/// `--force`), for the array tasks.
+fn task_args(a: &SweepArgs) -> Vec<String> {
+    let mut v: Vec<String> = a.configs.iter().map(|c| c.display().to_string()).collect();
+    if let Some(s) = &a.seeds {
+        v.push("--seeds".into());
+        v.push(s.0.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
+    }
+    v.push("--out-root".into());
+    v.push(a.out_root.display().to_string());
+    if a.force {
+        v.push("--force".into());
+    }
+    v
+}
+
+/// Which runs an array job should hold: those not done and not running (with `force`: all but
+/// the running), as 1-based positions in the list.
+pub fn runs_to_do(states: &[RunState], force: bool) -> Vec<usize> {
+    states
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| match s {
+            RunState::Running(_) => false,
+            RunState::Done => force,
+            _ => true,
+        })
+        .map(|(k, _)| k + 1)
+        .collect()
+}
+
+fn write_slurm(a: &SweepArgs, runs: &[PlannedRun], g: &Global) -> Result<()> {
+    let states = runs.iter().map(run_state).collect::<Result<Vec<_>>>()?;
+    let todo = runs_to_do(&states, a.force);
+    for (r, s) in runs.iter().zip(&states) {
+        if let RunState::Running(who) = s {
+            g.info(format!("{}: running ({who}), not in the array", r.id));
+        }
+    }
+    if todo.is_empty() {
+        g.info(format!(
+            "all {} runs are done or running: no script written (--force reruns them)",
+            runs.len()
+        ));
+        return Ok(());
+    }
+    let cwd = std::env::current_dir().context("cannot read the working directory")?;
+    let riedel = std::env::current_exe().context("cannot find the riedel binary")?;
+    let slurm_dir = a.out_root.join("slurm");
+    let abs = |p: &Path| {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            cwd.join(p)
+        }
+    };
+    let tasks: Vec<slurm::ArrayTask> = todo
+        .iter()
+        .map(|&k| slurm::ArrayTask {
+            index: k,
+            id: runs[k - 1].id.clone(),
+            folder: runs[k - 1].out.display().to_string(),
+        })
+        .collect();
+    let o = slurm::SlurmOptions {
+        job_name: a.job_name.clone(),
+        cpus_per_task: a.cpus_per_task,
+        time: a.time.clone(),
+        mem: a.mem.clone(),
+        partition: a.partition.clone(),
+        account: a.account.clone(),
+        throttle: a.throttle,
+    };
+    let script = slurm::sbatch_script(&o, &tasks, &riedel, &task_args(a), &cwd, &abs(&slurm_dir))?;
+    anyhow::ensure!(
+        !a.job_name.contains('/'),
+        "--job-name `{}` must not contain `/` (it names the script)",
+        a.job_name
+    );
+    let path = slurm_dir.join(format!("{}.sbatch", a.job_name));
+    write_string_atomic(&path, &script)?;
+    std::fs::create_dir_all(&slurm_dir)?;
+    g.info(format!(
+        "{}: {} array task(s) of {} runs ({} done or running left out)",
+        path.display(),
+        todo.len(),
+        runs.len(),
+        runs.len() - todo.len()
+    ));
+    if a.submit {
+        let out = std::process::Command::new("sbatch")
+            .arg("--parsable")
+            .arg(&path)
+            .output()
+            .context("cannot run `sbatch` (is Slurm installed here?)")?;
+        anyhow::ensure!(
+            out.status.success(),
+            "sbatch {} failed ({}): {}",
+            path.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+        let job = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        // the job id alone on stdout, for scripts
+        println!("{}", job.split(';').next().unwrap_or(&job));
+        g.info(format!(
+            "submitted job {job}; when it is done: riedel sweep ... --collect"
+        ));
+    } else {
+        g.info(format!("submit with: sbatch {}", path.display()));
+    }
+    Ok(())
+}
+
 /// Run `riedel sweep`.
 pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     anyhow::ensure!(
@@ -502,14 +864,12 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     if a.list {
         println!("id,state,folder");
         for r in &runs {
-            let st = match run_state(r)? {
-                RunState::Pending => "pending".to_string(),
-                RunState::Done => "done".to_string(),
-                RunState::Stale(h) => format!("stale (hash {h})"),
-            };
-            println!("{},{},{}", r.id, st, r.out.display());
+            println!("{},{},{}", r.id, run_state(r)?.label(), r.out.display());
         }
         return Ok(());
+    }
+    if a.slurm {
+        return write_slurm(&a, &runs, &g);
     }
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
@@ -519,8 +879,49 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
         }
         b.build().context("cannot start the thread pool")?
     };
+    if let Some(k) = a.task {
+        anyhow::ensure!(
+            k >= 1 && k <= runs.len(),
+            "--task {k}: the sweep has {} runs (tasks 1-{})",
+            runs.len(),
+            runs.len()
+        );
+        let r = &runs[k - 1];
+        let state = run_state(r)?;
+        if let RunState::Running(who) = &state {
+            bail!("run {} ({}) is running: {who}", r.id, r.out.display());
+        }
+        if state == RunState::Done && !a.force {
+            g.info(format!(
+                "task {k}: {} is done already (--force reruns it)",
+                r.id
+            ));
+            return Ok(());
+        }
+        g.info(format!(
+            "task {k}: {} on {}, {} thread(s)",
+            r.id,
+            hostname(),
+            pool.current_num_threads()
+        ));
+        pool.install(|| sweep(std::slice::from_ref(r), false, true, &g))?;
+        return Ok(());
+    }
     let dataset = (!a.no_dataset).then_some(a.dataset.as_path());
-    let swept = pool.install(|| sweep(&runs, a.measure_only, a.force, &g))?;
+    let (todo, missing): (Vec<PlannedRun>, Vec<String>) = if a.collect {
+        let mut todo = Vec::new();
+        let mut missing = Vec::new();
+        for r in &runs {
+            match run_state(r)? {
+                RunState::Done => todo.push(r.clone()),
+                s => missing.push(format!("{}: {}", r.id, s.label())),
+            }
+        }
+        (todo, missing)
+    } else {
+        (runs.clone(), Vec::new())
+    };
+    let swept = pool.install(|| sweep(&todo, a.measure_only || a.collect, a.force, &g))?;
     copy_topviews(&swept, &a.reports.join("dem_standard"))?;
     let means = write_sweep_outputs(&swept, a.poisson, &a.reports, dataset, &g)?;
     g.info(format!(
@@ -529,6 +930,20 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
         means.len(),
         a.reports.display()
     ));
+    if a.collect {
+        for m in &missing {
+            g.info(format!("not collected: {m}"));
+        }
+        g.info(format!("collected {} of {} runs", swept.len(), runs.len()));
+        if !missing.is_empty() {
+            bail!(
+                "{} of {} runs not collected (the tables hold the others): {}",
+                missing.len(),
+                runs.len(),
+                missing.join("; ")
+            );
+        }
+    }
     Ok(())
 }
 

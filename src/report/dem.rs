@@ -231,8 +231,8 @@ pub struct ComparisonRow {
     pub d_omega_deg: Option<f64>,
     /// Our S/T over the paper's [-].
     pub s_over_t_ratio: Option<f64>,
-    /// Wall time of our run [s].
-    pub wall_s: f64,
+    // No wall time here: it depends on the host and its load, and the tables must be the same
+    // bytes wherever the runs ran (`riedel sweep --collect`); it stays in each summary.json.
 }
 
 /// The Table 2 id of a run id: the id itself, less a resolution suffix `_d<N>` (the configs of
@@ -280,7 +280,6 @@ pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<Comparis
                 paper_s_over_t: ps,
                 d_omega_deg: r.omega_deg.zip(pw).map(|(a, b)| a - b),
                 s_over_t_ratio: r.s_over_t.zip(ps).map(|(a, b)| a / b),
-                wall_s: r.wall_s,
             }
         })
         .collect()
