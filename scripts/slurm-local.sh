@@ -17,7 +17,7 @@ fi
 HOST=$(hostname -s)
 MEM_MB=$(awk '/MemTotal/ {print int($2 / 1024 * 0.8)}' /proc/meminfo)
 mkdir -p "$STATE"/{spool,state,log,munge,run}
-chmod 700 "$STATE/munge"
+chmod 711 "$STATE/munge"
 cat >"$STATE/slurm.conf" <<EOF
 ClusterName=riedel-local
 SlurmctldHost=$HOST
@@ -46,8 +46,6 @@ NodeName=$HOST CPUs=$CPUS RealMemory=$MEM_MB State=UNKNOWN
 PartitionName=debug Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$STATE/slurm.conf"
-# cgroup.conf is read by some builds even with proctrack/linuxproc; keep it inert
-printf 'CgroupPlugin=disabled\n' >"$STATE/cgroup.conf"
 
 stop() {
     for p in slurmd slurmctld; do
