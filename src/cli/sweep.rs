@@ -965,6 +965,39 @@ mod tests {
     }
 
     #[test]
+    fn the_array_holds_what_is_not_done_nor_running() {
+        let st = [
+            RunState::Pending,
+            RunState::Done,
+            RunState::Running("h".into()),
+            RunState::Failed("x".into()),
+            RunState::Stale("y".into()),
+        ];
+        assert_eq!(runs_to_do(&st, false), [1, 4, 5]);
+        assert_eq!(runs_to_do(&st, true), [1, 2, 4, 5]);
+    }
+
+    #[test]
+    fn a_marker_is_dead_when_its_process_or_heartbeat_is_gone() {
+        let m = RunningMarker {
+            host: "node7".into(),
+            pid: 42,
+            slurm: None,
+        };
+        // another host: only the heartbeat tells
+        assert!(!marker_is_dead(&m, 10.0, "login1", false));
+        assert!(marker_is_dead(
+            &m,
+            HEARTBEAT_LOST_S as f64 + 1.0,
+            "login1",
+            true
+        ));
+        // this host: the process tells at once
+        assert!(marker_is_dead(&m, 10.0, "node7", false));
+        assert!(!marker_is_dead(&m, 10.0, "node7", true));
+    }
+
+    #[test]
     fn plan_gives_stable_ids_and_folders() {
         let cfgs = [
             PathBuf::from("sims/table2/PSS_Tref.toml"),
