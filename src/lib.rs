@@ -45,4 +45,5 @@ pub mod io;
 pub mod law;
 pub mod report;
 pub mod rng;
+pub mod table;
 pub mod traces;

@@ -179,9 +179,10 @@ pub fn write_fit(
     Ok(())
 }
 
-/// Run `f` in a rayon pool of `threads` threads (or the global pool).
+/// Run `f` in a rayon pool of `threads` threads (or the global pool); see
+/// [`super::clamp_threads`] for a count above the cores.
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
-    match threads {
+    match super::clamp_threads(threads)? {
         None => Ok(f()),
         Some(0) => bail!("--threads must be ≥ 1"),
         Some(n) => Ok(rayon::ThreadPoolBuilder::new()

@@ -115,6 +115,12 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let text =
             std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
         let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
+        if cracks.is_empty() {
+            bail!(
+                "{}: the crack file holds no crack: nothing to measure",
+                y.display()
+            );
+        }
         let layer = Layer {
             top_z_m: top,
             thickness_m: t,
@@ -152,6 +158,12 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let lo = [0, 1].map(|k| sum["setup"]["lower_m"][k].as_f64().unwrap_or(f64::NAN));
         let hi = [0, 1].map(|k| sum["setup"]["upper_m"][k].as_f64().unwrap_or(f64::NAN));
         let cracks = super::sim::cracks_file::read(dir)?;
+        if cracks.is_empty() {
+            bail!(
+                "{}: the run's crack table holds no crack (a header without rows): nothing to measure",
+                dir.display()
+            );
+        }
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
         let early = shear_box::cracks_until(&cracks, start, speed, at);

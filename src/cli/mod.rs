@@ -105,6 +105,55 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// The worker-thread count to use for `--threads requested`: `None` (all cores) stays `None`;
+/// 0 is an error; more than the cores available is clamped to them, with a one-line warning on
+/// stderr (results never depend on the thread count, so clamping changes nothing but the speed:
+/// oversubscribing a busy machine only makes stepping slower).
+pub fn clamp_threads(requested: Option<usize>) -> anyhow::Result<Option<usize>> {
+    let avail = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (n, warning) = clamp_threads_to(requested, avail)?;
+    if let Some(w) = warning {
+        eprintln!("riedel: warning: {w}");
+    }
+    Ok(n)
+}
+
+/// [`clamp_threads`] for a machine with `avail` cores: the count and the warning, if any.
+pub fn clamp_threads_to(
+    requested: Option<usize>,
+    avail: usize,
+) -> anyhow::Result<(Option<usize>, Option<String>)> {
+    match requested {
+        None => Ok((None, None)),
+        Some(0) => anyhow::bail!("--threads = 0 must be >= 1"),
+        Some(n) if n > avail => Ok((
+            Some(avail),
+            Some(format!(
+                "--threads {n} is more than the {avail} cores available; using {avail}"
+            )),
+        )),
+        Some(n) => Ok((Some(n), None)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threads_above_the_cores_are_clamped_with_a_warning() {
+        let (n, w) = clamp_threads_to(Some(1000), 2).unwrap();
+        assert_eq!(n, Some(2));
+        assert_eq!(
+            w.unwrap(),
+            "--threads 1000 is more than the 2 cores available; using 2"
+        );
+        assert_eq!(clamp_threads_to(Some(2), 2).unwrap(), (Some(2), None));
+        assert_eq!(clamp_threads_to(None, 2).unwrap(), (None, None));
+        assert!(clamp_threads_to(Some(0), 2).is_err());
+    }
+}
+
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>()

@@ -48,8 +48,7 @@ pub struct PackArgs {
 pub fn run(args: PackArgs, g: Global) -> Result<()> {
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(n) = args.threads {
-            anyhow::ensure!(n >= 1, "--threads = 0 must be >= 1");
+        if let Some(n) = super::clamp_threads(args.threads)? {
             b = b.num_threads(n);
         }
         b.build().context("cannot start the thread pool")?

@@ -117,7 +117,8 @@ fn dem_points_with_sd(set: &EchelonSet) -> EchelonSet {
 }
 
 /// Run `riedel report`.
-pub fn run(a: ReportArgs, g: Global) -> Result<()> {
+pub fn run(mut a: ReportArgs, g: Global) -> Result<()> {
+    a.threads = super::clamp_threads(a.threads)?; // warn once, not at every pool
     let fits_dir = a.root.join("fits");
     let reports = a.root.join("reports");
     // The refit uses the dataset files: the paper's Table 2, this DEM's ensemble (one point per

@@ -1,13 +1,10 @@
 //! Loading and validating the tidy CSV.
 //!
-//! polars reads the file with an explicit all-text schema (no inference can silently turn a
-//! malformed number into a null or a string column); each cell is then parsed and validated here,
-//! so that an error names the file, the line, the column and the value.
+//! The strict reader ([`crate::table`]) reads the file as text (a ragged row, a duplicated
+//! column, a header without data are errors); each cell is then parsed and validated here, so
+//! that an error names the file, the line, the column and the value.
 
 use std::collections::HashMap;
-use std::io::Cursor;
-
-use polars::prelude::*;
 
 use super::{DatasetError, EchelonSet, Material, Method, Mode, Record};
 
@@ -78,7 +75,7 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
         });
     }
     let mut records = Vec::with_capacity(rows.len());
-    for (k, row) in rows.iter().enumerate() {
+    for (line, row) in rows.iter() {
         let cell = |c: &str| {
             idx.get(c)
                 .and_then(|&i| row[i].as_deref())
@@ -87,7 +84,7 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
         };
         let ctx = Ctx {
             origin,
-            line: k + 2,
+            line: *line,
         };
         records.push(parse_row(&ctx, &cell)?);
     }
@@ -97,42 +94,25 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<EchelonSet, DatasetError>
     })
 }
 
-/// Read a CSV into (header names, rows of optional text cells) with polars, every column as text.
+/// Read a CSV into (header names, rows of optional text cells) with the strict reader
+/// ([`crate::table`]): a ragged row, a duplicated or unnamed column is an error.
+#[allow(clippy::type_complexity)]
 fn read_text_frame(
     bytes: &[u8],
     origin: &str,
-) -> Result<(Vec<String>, Vec<Vec<Option<String>>>), DatasetError> {
-    let csv_err = |e: PolarsError| DatasetError::Csv {
-        origin: origin.into(),
-        message: e.to_string(),
-    };
+) -> Result<(Vec<String>, Vec<(usize, Vec<Option<String>>)>), DatasetError> {
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(DatasetError::Empty {
             origin: origin.into(),
         });
     }
-    let df = CsvReadOptions::default()
-        .with_has_header(true)
-        .with_infer_schema_length(Some(0))
-        .with_raise_if_empty(false)
-        .into_reader_with_file_handle(Cursor::new(bytes.to_vec()))
-        .finish()
-        .map_err(csv_err)?;
-    let names: Vec<String> = df
-        .get_column_names()
-        .iter()
-        .map(|s| s.trim().to_string())
+    let t = crate::table::read_maybe_empty(bytes, origin, false)?;
+    let rows = t
+        .rows
+        .into_iter()
+        .map(|r| (r.line as usize, r.fields.into_iter().map(Some).collect()))
         .collect();
-    let mut cols = Vec::with_capacity(names.len());
-    for c in df.columns() {
-        let s = c.str().map_err(csv_err)?;
-        cols.push(s.iter().map(|v| v.map(str::to_string)).collect::<Vec<_>>());
-    }
-    let height = df.height();
-    let rows = (0..height)
-        .map(|i| cols.iter().map(|c| c[i].clone()).collect())
-        .collect();
-    Ok((names, rows))
+    Ok((t.headers, rows))
 }
 
 struct Ctx<'a> {

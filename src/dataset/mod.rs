@@ -258,6 +258,9 @@ pub enum DatasetError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The CSV breaks the strict reader's rules (ragged row, duplicated column, not UTF-8).
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
     /// The CSV itself could not be read.
     #[error("{origin}: cannot read CSV: {message}")]
     Csv {

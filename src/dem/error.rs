@@ -36,6 +36,24 @@ pub enum DemError {
         #[source]
         source: std::io::Error,
     },
+    /// The packing has no bond at set-up: nothing holds it together, there is nothing to test.
+    #[error(
+        "no bond at set-up: no two of the {particles} spheres are within the interaction range (interaction_range = {range}); the run would only step free spheres until max_steps"
+    )]
+    NoBond {
+        /// Spheres in the packing.
+        particles: usize,
+        /// The material's interaction range γ_int [-].
+        range: f64,
+    },
+    /// The spheres lie too far apart for the cell grid (a sphere far outside its box).
+    #[error("packing {origin}: {message}")]
+    PackingExtent {
+        /// Where the packing came from.
+        origin: String,
+        /// Which sphere, and how far.
+        message: String,
+    },
     /// A packing holds no sphere.
     #[error("packing {origin} is empty: it holds no sphere")]
     EmptyPacking {

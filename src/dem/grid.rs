@@ -34,29 +34,52 @@ pub fn bounds(pos: &[V3]) -> (V3, V3) {
 impl CellGrid {
     /// Sort `pos` into cells of width ≥ `cell_m` [m]. The width is enlarged when needed so that
     /// the grid has at most ~2 cells per particle (sparse clouds stay cheap).
+    ///
+    /// Never panics: a cell width that is not finite and > 0, or a bounding box that is not
+    /// finite (a NaN or infinite coordinate, or an extent past f64's range), gives a single cell
+    /// (every pair is then visited: correct, O(N²)). Callers that must stay fast refuse such
+    /// inputs first with a clear error (see [`check_extent`]).
     pub fn build(pos: &[V3], cell_m: f64) -> Self {
-        assert!(cell_m > 0.0 && cell_m.is_finite(), "cell size must be > 0");
         let (mut lo, mut hi) = bounds(pos);
         if pos.is_empty() {
             lo = [0.0; 3];
             hi = [0.0; 3];
         }
-        let mut cell = cell_m;
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let degenerate =
+            !(cell_m > 0.0 && cell_m.is_finite()) || ext.iter().any(|e| !e.is_finite());
         let max_cells = (2 * pos.len()).max(27) as f64;
-        let dims = loop {
-            let d: Vec<usize> = (0..3)
-                .map(|a| ((hi[a] - lo[a]) / cell).floor() as usize + 1)
-                .collect();
-            if (d[0] as f64) * (d[1] as f64) * (d[2] as f64) <= max_cells {
-                break [d[0], d[1], d[2]];
+        let (dims, cell) = if degenerate {
+            for a in 0..3 {
+                if !lo[a].is_finite() {
+                    lo[a] = 0.0;
+                }
             }
-            cell *= 1.25;
+            ([1usize, 1, 1], f64::INFINITY)
+        } else {
+            let mut cell = cell_m;
+            // start at the width the cell budget allows, then enlarge by steps of 1.25
+            let budget =
+                (ext[0].max(cell) * ext[1].max(cell) * ext[2].max(cell) / max_cells).cbrt();
+            if budget.is_finite() && budget > cell {
+                cell = budget;
+            }
+            loop {
+                let d = ext.map(|e| (e / cell).floor() + 1.0);
+                if d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells {
+                    break ([d[0] as usize, d[1] as usize, d[2] as usize], cell);
+                }
+                cell *= 1.25;
+                if !cell.is_finite() {
+                    break ([1, 1, 1], f64::INFINITY);
+                }
+            }
         };
         let n_cells = dims[0] * dims[1] * dims[2];
-        let inv_cell = 1.0 / cell;
+        let inv_cell = 1.0 / cell; // 0 for the single-cell grid
         let key = |p: &V3| -> usize {
             let c: Vec<usize> = (0..3)
-                .map(|a| (((p[a] - lo[a]) * inv_cell) as usize).min(dims[a] - 1))
+                .map(|a| (((p[a] - lo[a]) * inv_cell).max(0.0) as usize).min(dims[a] - 1))
                 .collect();
             (c[2] * dims[1] + c[1]) * dims[0] + c[0]
         };
@@ -111,6 +134,49 @@ impl CellGrid {
             }
         }
     }
+}
+
+/// Largest bounding-box extent [m] a DEM packing may have, in units of its largest radius:
+/// past it the cell grid would hold almost every sphere in a few cells (a sphere far outside its
+/// box, or a unit error), and stepping would crawl.
+pub const MAX_EXTENT_RADII: f64 = 1e6;
+
+/// Check that positions and radii are finite and that the bounding box of `pos` spans at most
+/// [`MAX_EXTENT_RADII`] largest radii; `Err` says which sphere lies farthest out.
+pub fn check_extent(pos: &[V3], radius: &[f64]) -> Result<(), String> {
+    for (i, (p, r)) in pos.iter().zip(radius).enumerate() {
+        if !(p.iter().all(|x| x.is_finite()) && r.is_finite() && *r > 0.0) {
+            return Err(format!(
+                "sphere {i} at ({}, {}, {}) m, radius {r} m: coordinates must be finite, the radius finite and > 0",
+                p[0], p[1], p[2]
+            ));
+        }
+    }
+    let r_max = radius.iter().copied().fold(0.0, f64::max);
+    let (lo, hi) = bounds(pos);
+    let limit = MAX_EXTENT_RADII * r_max;
+    for a in 0..3 {
+        let e = hi[a] - lo[a];
+        if !(e <= limit) {
+            let mut c: Vec<f64> = pos.iter().map(|p| p[a]).collect();
+            c.sort_by(f64::total_cmp);
+            let mid = c[c.len() / 2];
+            let (far, _) = pos
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i, (p[a] - mid).abs()))
+                .fold((0, -1.0), |b, x| if x.1 > b.1 { x } else { b });
+            let p = pos[far];
+            return Err(format!(
+                "the spheres span {e:.3e} m along {}, more than {MAX_EXTENT_RADII:.0e} × the largest radius {r_max:.3e} m (sphere {far} at ({}, {}, {}) m lies far outside the others)",
+                ["x", "y", "z"][a],
+                p[0],
+                p[1],
+                p[2]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Every pair `(i, j)`, `i < j`, with centre distance D ≤ `factor`·(Ri + Rj) + `skin` [m],
@@ -172,6 +238,36 @@ mod tests {
             let radius: Vec<f64> = pts.iter().map(|p| p.3).collect();
             prop_assert_eq!(pairs_within(&pos, &radius, factor, skin), pairs_brute_force(&pos, &radius, factor, skin));
         }
+    }
+
+    /// Issue 12: a sphere at 1e20 m, radii or ranges of 1e308, NaN or infinite coordinates
+    /// panicked (index out of bounds, "cell size must be > 0"); they must give the pairs.
+    #[test]
+    fn extreme_inputs_do_not_panic() {
+        let r = vec![0.5; 3];
+        let far = vec![[0.0; 3], [1e20, 0.0, 0.0], [0.9, 0.0, 0.0]];
+        assert_eq!(pairs_within(&far, &r, 1.0, 0.0), vec![(0, 2)]);
+        let wide = vec![[-1e308, 0.0, 0.0], [1e308, 0.0, 0.0], [0.9, 0.0, 0.0]];
+        assert_eq!(pairs_within(&wide, &r, 1.0, 0.0), Vec::new());
+        let huge_r = vec![1e308; 3];
+        assert_eq!(
+            pairs_within(&far, &huge_r, 1.0, 0.0),
+            pairs_brute_force(&far, &huge_r, 1.0, 0.0)
+        );
+        let nan = vec![
+            [f64::NAN, 0.0, 0.0],
+            [f64::INFINITY, 0.0, 0.0],
+            [0.9, 0.0, 0.0],
+        ];
+        let _ = pairs_within(&nan, &r, 1.0, 0.0);
+        let _ = pairs_within(&far, &r, f64::INFINITY, f64::NAN);
+        let e = check_extent(&far, &r).unwrap_err();
+        assert!(
+            e.contains("sphere 1 at (100000000000000000000, 0, 0) m"),
+            "{e}"
+        );
+        assert!(check_extent(&nan, &r).unwrap_err().contains("sphere 0"));
+        assert!(check_extent(&[[0.0; 3], [1.0, 0.0, 0.0]], &[0.5, 0.5]).is_ok());
     }
 
     #[test]

@@ -46,6 +46,23 @@ pub enum FitError {
         /// Free parameters.
         k: usize,
     },
+    /// The data cannot determine every free parameter: the Jacobian of the free parameters is
+    /// rank-deficient (identical points, too few distinct ω, or a parameter with no sensitivity).
+    #[error(
+        "the data determine only {rank} of the {k} free parameters ({n} points, {distinct} distinct ω): {why}; fix parameters or add points at other ω"
+    )]
+    RankDeficient {
+        /// Numerical rank of the free block of JᵀJ.
+        rank: usize,
+        /// Free parameters.
+        k: usize,
+        /// Points.
+        n: usize,
+        /// Distinct ω values.
+        distinct: usize,
+        /// Which case, in words.
+        why: String,
+    },
     /// No parameter is free.
     #[error("no free parameter: choose at least one of a, b, c, d")]
     NothingFree,
@@ -228,6 +245,32 @@ pub fn solve(
     })
 }
 
+fn law_of(s: &Solution) -> ArctanLaw {
+    s.params
+}
+
+/// Numerical rank of the block `idx` × `idx` of `jtj`, after scaling it to unit diagonal (so
+/// that the test does not depend on the parameters' units); a zero diagonal entry (a parameter
+/// with no sensitivity at all) counts as a missing rank.
+fn free_rank(jtj: &nalgebra::Matrix4<f64>, idx: &[usize]) -> usize {
+    let k = idx.len();
+    let d: Vec<f64> = idx.iter().map(|&i| jtj[(i, i)]).collect();
+    let live: Vec<usize> = (0..k).filter(|&a| d[a].is_finite() && d[a] > 0.0).collect();
+    if live.is_empty() {
+        return 0;
+    }
+    let m = nalgebra::DMatrix::from_fn(live.len(), live.len(), |r, c| {
+        let (a, b) = (live[r], live[c]);
+        jtj[(idx[a], idx[b])] / (d[a] * d[b]).sqrt()
+    });
+    if !m.iter().all(|v| v.is_finite()) {
+        return 0;
+    }
+    let sv = m.singular_values();
+    let max = sv.iter().copied().fold(0.0, f64::max);
+    sv.iter().filter(|&&v| v > 1e-10 * max).count()
+}
+
 /// Whether a parameter set has run off to the edge: |b| or |c| beyond [`EDGE_B`] (the arctan is a
 /// step), or a bounded parameter within 10⁻⁴ of the bound interval's width from a bound (the tanh transform only approaches a bound asymptotically).
 pub fn at_edge(p: &ArctanLaw, opts: &FitOptions) -> bool {
@@ -309,6 +352,41 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
         }
         jtj[(kk, kk)] = 1.0;
     }
+    let edge = sol.ran_off || at_edge(&law_of(&sol), opts);
+    let mut distinct_w = omega.clone();
+    distinct_w.sort_by(f64::total_cmp);
+    distinct_w.dedup();
+    let distinct = distinct_w.len();
+    let free_idx: Vec<usize> = (0..4).filter(|&kk| opts.free[kk]).collect();
+    let rank = free_rank(&jtj, &free_idx);
+    let tss0: f64 = {
+        let m = y.iter().sum::<f64>() / n as f64;
+        y.iter().map(|v| (v - m).powi(2)).sum()
+    };
+    let why = if distinct < k {
+        Some(format!(
+            "{distinct} distinct ω cannot pin down {k} parameters"
+        ))
+    } else if tss0 == 0.0 && k > 1 {
+        Some("every point has the same S/T".to_string())
+    } else if !edge && rank < k {
+        Some("a free parameter has no effect on the residuals at the solution".to_string())
+    } else {
+        None
+    };
+    if let Some(why) = why {
+        return Err(FitError::RankDeficient {
+            rank: if distinct < k {
+                rank.min(distinct)
+            } else {
+                rank
+            },
+            k,
+            n,
+            distinct,
+            why,
+        });
+    }
     let dof = n.saturating_sub(k);
     let mut se = [None; 4];
     if dof > 0 {
@@ -332,7 +410,6 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
     if !sol.converged {
         warnings.push(format!("the solver did not converge ({})", sol.termination));
     }
-    let edge = sol.ran_off || at_edge(&law, opts);
     if edge {
         warnings.push(format!(
             "the best fit lies at the edge (b = {:.4e}, c = {:.4e}): the arctan has become a step and the data do not constrain its width",
@@ -362,6 +439,51 @@ pub fn fit_set(set: &EchelonSet, opts: &FitOptions) -> Result<FitResult, FitErro
         warnings,
         bootstrap: None,
     })
+}
+
+#[cfg(test)]
+mod rank_tests {
+    use super::*;
+    use crate::dataset::parse_csv;
+
+    fn set(rows: &[(f64, f64)]) -> EchelonSet {
+        let mut t = String::from("source,material,method,mode,omega_deg,s_over_t\n");
+        for (w, r) in rows {
+            t += &format!("s,dem,table,pss,{w},{r}\n");
+        }
+        parse_csv(t.as_bytes(), "r.csv").unwrap()
+    }
+
+    /// Issue 12: ten identical points "converged" at the start values (R² −4·10²⁹).
+    #[test]
+    fn identical_points_are_rank_deficient_not_converged() {
+        let e = fit_set(&set(&[(30.0, 2.0); 10]), &FitOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                FitError::RankDeficient {
+                    k: 4,
+                    n: 10,
+                    distinct: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(
+            e.to_string().starts_with(
+                "the data determine only 1 of the 4 free parameters (10 points, 1 distinct ω)"
+            ),
+            "{e}"
+        );
+        let two: Vec<(f64, f64)> = (0..10)
+            .map(|i| (if i < 5 { 20.0 } else { 40.0 }, 1.0 + (i % 5) as f64 * 0.1))
+            .collect();
+        assert!(matches!(
+            fit_set(&set(&two), &FitOptions::default()).unwrap_err(),
+            FitError::RankDeficient { distinct: 2, .. }
+        ));
+    }
 }
 
 #[cfg(test)]

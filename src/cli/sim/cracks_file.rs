@@ -163,14 +163,60 @@ pub fn read_parquet(path: &Path) -> Result<Vec<CrackEvent>> {
         .collect())
 }
 
-/// Read a `cracks.csv` written by `riedel sim`.
+/// Read a `cracks.csv` written by `riedel sim`; see [`parse_csv`].
 pub fn read_csv(path: &Path) -> Result<Vec<CrackEvent>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut v = Vec::new();
-    for (k, row) in r.deserialize().enumerate() {
-        let c: CrackEvent =
-            row.with_context(|| format!("{} row {}: not a crack record", path.display(), k + 2))?;
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_csv(&bytes, &path.display().to_string())
+}
+
+/// Parse a crack table (`bytes`, named `origin` in errors) with the strict reader
+/// ([`crate::table`]): every row complete, every number finite, `time_s` ≥ 0, `size_m` > 0,
+/// `energy_j` ≥ 0, the bond axis (nx, ny, nz) a unit vector. A header without rows is an empty
+/// table, and so is an empty file (what a run with no crack writes); the caller decides whether
+/// that is an error.
+pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<Vec<CrackEvent>> {
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Ok(Vec::new()); // a run without cracks writes an empty file
+    }
+    let t = crate::table::read_maybe_empty(bytes, origin, false)?;
+    let head = csv::StringRecord::from(t.headers.clone());
+    let col = |name: &str| {
+        t.col(name)
+            .ok_or_else(|| anyhow!("{origin}: missing column `{name}`"))
+    };
+    let floats = [
+        "time_s", "x_m", "y_m", "z_m", "size_m", "nx", "ny", "nz", "energy_j",
+    ]
+    .map(|n| col(n));
+    let mut idx = [0usize; 9];
+    for (k, c) in floats.into_iter().enumerate() {
+        idx[k] = c?;
+    }
+    let mut v = Vec::with_capacity(t.rows.len());
+    for row in &t.rows {
+        for &c in &idx {
+            t.number(row, c)?;
+        }
+        let c: CrackEvent = csv::StringRecord::from(row.fields.clone())
+            .deserialize(Some(&head))
+            .map_err(|e| anyhow!("{origin} line {}: not a crack record: {e}", row.line))?;
+        let check = |ok: bool, name: &str, why: &str| -> Result<()> {
+            if ok {
+                Ok(())
+            } else {
+                let c = t.col(name).expect("checked above");
+                Err(t.cell_error(row, c, why).into())
+            }
+        };
+        check(c.time_s >= 0.0, "time_s", "must be >= 0")?;
+        check(c.size_m > 0.0, "size_m", "must be > 0")?;
+        check(c.energy_j >= 0.0, "energy_j", "must be >= 0")?;
+        let n2 = c.nx * c.nx + c.ny * c.ny + c.nz * c.nz;
+        check(
+            (n2 - 1.0).abs() < 1e-6,
+            "nx",
+            "(nx, ny, nz) must be a unit vector",
+        )?;
         v.push(c);
     }
     Ok(v)
@@ -266,6 +312,42 @@ mod tests {
         write(dir.path(), &events()[..2], CracksParquet::Always).unwrap();
         std::fs::remove_file(dir.path().join("cracks.csv")).unwrap();
         assert_eq!(read(dir.path()).unwrap(), events()[..2].to_vec());
+    }
+
+    /// Issue 12: a cracks.csv cut mid-row, holding NaN positions, or out of range was read (a
+    /// NaN crack then dropped silently by the measurement).
+    #[test]
+    fn strict_csv_names_line_column_value() {
+        let good = String::from_utf8(super::super::csv_bytes(events().iter()).unwrap()).unwrap();
+        assert_eq!(parse_csv(good.as_bytes(), "c.csv").unwrap(), events());
+        let head = good.lines().next().unwrap();
+        assert!(
+            parse_csv(format!("{head}\n").as_bytes(), "c.csv")
+                .unwrap()
+                .is_empty()
+        );
+        let row2 = good.lines().nth(1).unwrap();
+        let cut = format!("{head}\n{}\n", &row2[..row2.len() / 2]);
+        let e = parse_csv(cut.as_bytes(), "c.csv").unwrap_err().to_string();
+        assert!(
+            e.starts_with("c.csv line 2: ") && e.contains("fields"),
+            "{e}"
+        );
+        let xi = head.split(',').position(|h| h == "x_m").unwrap();
+        let mut f: Vec<String> = row2.split(',').map(str::to_string).collect();
+        f[xi] = "NaN".into();
+        let nan = format!("{head}\n{}\n", f.join(","));
+        let e = parse_csv(nan.as_bytes(), "c.csv").unwrap_err().to_string();
+        assert_eq!(e, "c.csv line 2, column `x_m`, value `NaN`: is not finite");
+        let si = head.split(',').position(|h| h == "size_m").unwrap();
+        let mut f: Vec<String> = row2.split(',').map(str::to_string).collect();
+        f[si] = "-1".into();
+        let neg = format!("{head}\n{}\n", f.join(","));
+        let e = parse_csv(neg.as_bytes(), "c.csv").unwrap_err().to_string();
+        assert!(
+            e.contains("column `size_m`, value `-1`: must be > 0"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -419,7 +419,16 @@ pub fn load_packing_with(
 
 /// Build the simulation of a config from its packing: dt from the rule, checked against the
 /// critical step.
+///
+/// Refuses a packing whose spheres span more than [`crate::dem::grid::MAX_EXTENT_RADII`] radii
+/// and one with no bond at set-up.
 pub fn build_sim(cfg: &SimConfig, pk: Packing) -> Result<Sim, DemError> {
+    crate::dem::grid::check_extent(&pk.pos, &pk.radius).map_err(|message| {
+        DemError::PackingExtent {
+            origin: "of the config".into(),
+            message,
+        }
+    })?;
     let p = Particles::new(pk.pos, pk.radius, cfg.material.density_kg_m3)?;
     let t = &cfg.time;
     let dt_s = match t.dt_rule {
@@ -439,7 +448,14 @@ pub fn build_sim(cfg: &SimConfig, pk: Packing) -> Result<Sim, DemError> {
         max_dt_fraction: t.max_dt_fraction,
         ..SimParams::default()
     };
-    Sim::new(cfg.material, params, p, vec![])
+    let sim = Sim::new(cfg.material, params, p, vec![])?;
+    if sim.n_bonds_initial == 0 {
+        return Err(DemError::NoBond {
+            particles: sim.particles.len(),
+            range: cfg.material.interaction_range,
+        });
+    }
+    Ok(sim)
 }
 
 /// Figures of any run: size, time step, cost. Flattened into each experiment's `summary.json`.
@@ -606,8 +622,7 @@ pub fn periodic_vtk(cfg: &SimConfig, out: &Path, sim: &Sim) -> Result<()> {
 pub fn run(args: SimArgs, g: Global) -> Result<()> {
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(n) = args.threads {
-            anyhow::ensure!(n >= 1, "--threads = 0 must be >= 1");
+        if let Some(n) = crate::cli::clamp_threads(args.threads)? {
             b = b.num_threads(n);
         }
         b.build().context("cannot start the thread pool")?

@@ -134,5 +134,12 @@ pub fn run_and_write(
         r.cracks_shear,
         out.display()
     ));
+    // the outputs stay for diagnosis; the command fails, saying why in one line
+    if let Some(why) = summary.result.incomplete(spec.max_steps) {
+        anyhow::bail!(
+            "{stem}: incomplete uniaxial test: {why} (outputs written to {} for diagnosis)",
+            out.display()
+        );
+    }
     Ok(summary)
 }

@@ -171,6 +171,34 @@ pub struct UniaxialResult {
     pub n_fit_samples: usize,
 }
 
+impl UniaxialResult {
+    /// Why this result is not a complete test, in one line, or `None` when it is: a modulus or
+    /// peak that is not finite and > 0 (e.g. every bond broke before the elastic branch could
+    /// be sampled), or a run stopped by `max_steps` (or the observer) before the post-peak drop,
+    /// whose modulus and peak are those of an unfinished test.
+    pub fn incomplete(&self, max_steps: u64) -> Option<String> {
+        if !(self.peak_stress_pa.is_finite() && self.peak_stress_pa > 0.0) {
+            return Some(format!(
+                "the peak stress is {} Pa: no load was carried (every bond broken at once?)",
+                self.peak_stress_pa
+            ));
+        }
+        if !(self.young_modulus_pa.is_finite() && self.young_modulus_pa > 0.0) {
+            return Some(format!(
+                "Young's modulus is {} Pa ({} samples between 10 and 50 % of the peak, 2 needed): the elastic branch was not resolved (time step too large, or bonds broke within {} steps)",
+                self.young_modulus_pa, self.n_fit_samples, self.step_at_peak
+            ));
+        }
+        match self.stop {
+            StopReason::PostPeak => None,
+            StopReason::MaxSteps => Some(format!(
+                "stopped at max_steps = {max_steps} before the stress fell past the peak: the modulus and peak are of an unfinished test; raise experiment.max_steps"
+            )),
+            StopReason::Observer => Some("stopped early by the caller".into()),
+        }
+    }
+}
+
 /// Assign the end groups (1 bottom, 2 top) and their z velocities.
 pub fn prepare(sim: &mut Sim, spec: &UniaxialSpec) -> Result<UniaxialSetup, DemError> {
     spec.validate()?;
@@ -288,6 +316,61 @@ pub fn run(
         stop,
         n_fit_samples: n_fit,
     })
+}
+
+#[cfg(test)]
+mod incomplete_tests {
+    use super::*;
+
+    fn done() -> UniaxialResult {
+        UniaxialResult {
+            young_modulus_pa: 5e9,
+            peak_stress_pa: 2e7,
+            strain_at_peak: 1e-3,
+            step_at_peak: 500,
+            cracks_tensile: 1,
+            cracks_shear: 0,
+            cracks_tensile_final: 9,
+            cracks_shear_final: 1,
+            steps: 900,
+            stop: StopReason::PostPeak,
+            n_fit_samples: 40,
+        }
+    }
+
+    /// Issue 12: E = NaN and a run stopped by max_steps were printed as results, exit 0.
+    #[test]
+    fn nan_modulus_zero_peak_and_max_steps_are_incomplete() {
+        assert_eq!(done().incomplete(1000), None);
+        let nan = UniaxialResult {
+            young_modulus_pa: f64::NAN,
+            n_fit_samples: 0,
+            ..done()
+        };
+        assert!(
+            nan.incomplete(1000)
+                .unwrap()
+                .starts_with("Young's modulus is NaN Pa")
+        );
+        let flat = UniaxialResult {
+            peak_stress_pa: 0.0,
+            ..done()
+        };
+        assert!(
+            flat.incomplete(1000)
+                .unwrap()
+                .starts_with("the peak stress is 0 Pa")
+        );
+        let cut = UniaxialResult {
+            stop: StopReason::MaxSteps,
+            ..done()
+        };
+        assert!(
+            cut.incomplete(1000)
+                .unwrap()
+                .starts_with("stopped at max_steps = 1000")
+        );
+    }
 }
 
 /// Least-squares slope of |σ| against ε over the samples with 10 % ≤ |σ|/peak ≤ 50 %
