@@ -402,6 +402,25 @@ mod tests {
         );
     }
 
+    /// Issue 12: a dataset cut mid-row (ω 43 read as 4) or with fields missing was fitted.
+    #[test]
+    fn rejects_rows_cut_short_and_duplicated_columns() {
+        let e = err("a,src,dem,table,pss,,1,3.2,T_ref,,38,\nb,src,dem,table,pss,,1,3.2,T_ref,,4");
+        assert_eq!(e, "x.csv line 3: 11 fields, but the header has 12");
+        let e = err("a,src,dem,table,pss,,1,3.2,T_ref\n");
+        assert_eq!(e, "x.csv line 2: 9 fields, but the header has 12");
+        let e = parse_csv(
+            b"source,material,method,mode,omega_deg,s_over_t,omega_deg\ns,dem,table,pss,30,1,31\n",
+            "d.csv",
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(
+            e,
+            "d.csv line 1, column `omega_deg`: column named twice in the header"
+        );
+    }
+
     #[test]
     fn rejects_missing_columns_and_empty_files() {
         let e = parse_csv(
