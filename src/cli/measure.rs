@@ -124,6 +124,12 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
         let text =
             std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
         let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
+        if cracks.is_empty() {
+            bail!(
+                "{}: the crack file holds no crack: nothing to measure",
+                y.display()
+            );
+        }
         // The file does not give the box: its walls are taken at the cracks' extent.
         let (lo, hi) = extent(&cracks);
         let layer = Layer::new(top, t).with_extent(BoxExtent {
@@ -177,6 +183,12 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
             None => num(&sum, &["measurement", "at_offset_m"], &sp)?,
         };
         let cracks = super::sim::cracks_file::read(dir)?;
+        if cracks.is_empty() {
+            bail!(
+                "{}: the run's crack table holds no crack (a header without rows): nothing to measure",
+                dir.display()
+            );
+        }
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
         if a.series {
