@@ -120,13 +120,21 @@ pub fn read_maybe_empty(bytes: &[u8], origin: &str, comments: bool) -> Result<Ta
         .flexible(false)
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
+    // byte offsets of the newlines, once: a line number is then a binary search (counting from
+    // the start for every record made reading quadratic in the file's length)
+    let newlines: Vec<usize> = text
+        .bytes()
+        .enumerate()
+        .filter(|(_, c)| *c == b'\n')
+        .map(|(i, _)| i)
+        .collect();
     let line_of = |byte: u64| {
         // a record's position is where the previous one ended: skip the blank lines between
         let mut b = (byte as usize).min(text.len());
         while b < text.len() && matches!(text.as_bytes()[b], b'\n' | b'\r') {
             b += 1;
         }
-        text.as_bytes()[..b].iter().filter(|&&c| c == b'\n').count() as u64 + 1
+        newlines.partition_point(|&i| i < b) as u64 + 1
     };
     let err = |e: csv::Error| {
         let line = e.position().map(|p| line_of(p.byte()));

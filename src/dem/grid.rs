@@ -58,12 +58,8 @@ impl CellGrid {
             ([1usize, 1, 1], f64::INFINITY)
         } else {
             let mut cell = cell_m;
-            // start at the width the cell budget allows, then enlarge by steps of 1.25
-            let budget =
-                (ext[0].max(cell) * ext[1].max(cell) * ext[2].max(cell) / max_cells).cbrt();
-            if budget.is_finite() && budget > cell {
-                cell = budget;
-            }
+            // enlarge by steps of 1.25 until the grid fits its budget (at most ~200 steps from
+            // any finite width to any finite extent)
             loop {
                 let d = ext.map(|e| (e / cell).floor() + 1.0);
                 if d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells {
