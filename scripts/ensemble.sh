@@ -8,15 +8,13 @@ cd "$(dirname "$0")/.."
 R=${1:-target/release/riedel}
 OUT=sims/out/table2
 sweep() { "$R" sweep "$@" --out-root "$OUT" --no-dataset --reports "${REPORTS:-/tmp/riedel-ensemble-reports}"; }
-# 1. the two configurations of the resolution study, four packings each
-sweep sims/table2/PSS_Tref.toml sims/table2/TT_20.toml --seeds 1-4
-# 2. every Table 2 configuration on two packings
-sweep sims/table2/*.toml --seeds 1-2
+# 1. the three configurations with the fewest realizations so far, four packings each
+sweep sims/table2/TP_30.toml sims/table2/TT_10.toml sims/table2/TT_30.toml --seeds 1-4
+# 2. every Table 2 configuration on four packings
+sweep sims/table2/*.toml --seeds 1-4
 # 3. the resolution study at 14 diameters across T, two packings
 sweep sims/resolution/PSS_Tref_d14.toml sims/resolution/TT_20_d14.toml --seeds 1-2
-# 4. every Table 2 configuration on four packings
-sweep sims/table2/*.toml --seeds 1-4
-# 5. 20 diameters across T (3.9e5 spheres each), two packings
+# 4. 20 diameters across T (3.9e5 spheres each), two packings
 sweep sims/resolution/PSS_Tref_d20.toml sims/resolution/TT_20_d20.toml --seeds 1-2
 # Then the tables, figures and dataset rows (seconds):
 #   riedel sweep sims/table2/*.toml --seeds 1-4 --measure-only

@@ -11,7 +11,7 @@ use crate::dataset::EchelonSet;
 use crate::fit::{
     BootstrapOptions, FitOptions, FitResult, Resampling, bootstrap, bootstrap_warnings, fit_set,
 };
-use crate::io::write_string_atomic;
+use crate::io::{OutputSet, write_string_atomic};
 use crate::law::{ArctanLaw, PARAM_NAMES};
 use crate::report::{fig8::fig8_svg, tables::bootstrap_csv};
 
@@ -240,9 +240,22 @@ pub fn run(a: FitArgs, g: Global) -> Result<()> {
         a.data.clone()
     };
     let set = load_all(&paths)?;
+    // The fit JSON, its replicates and the figure appear together, or not at all; the folders
+    // are checked writable before the fit.
+    let fits_dir = match a.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let stem = a
+        .out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "fit".into());
+    let out_set = OutputSet::begin(&format!("fit_{stem}"), &[fits_dir, a.reports.as_path()])?;
     let fit = with_threads(a.threads, || fit_with_bootstrap(&set, &o, &b, g))??;
     print_summary(&fit, g);
     write_fit(&fit, &set, &a.out, &a.reports, "Equation 8 refit")?;
+    out_set.commit(serde_json::json!({ "data": paths }))?;
     g.info(format!(
         "wrote {} and {}",
         a.out.display(),

@@ -146,8 +146,10 @@ pub fn run(args: InvertArgs, g: Global) -> Result<()> {
         opts.n_samples,
         opts.seed
     ));
+    let set = crate::io::OutputSet::begin("invert", &[&args.out_dir])?;
     let results = invert_catalogue(&cat, &law, &opts)?;
     let paths = write_invert_outputs(&results, &args.out_dir)?;
+    set.commit(serde_json::json!({ "samples": opts.n_samples, "seed": opts.seed }))?;
     let mut out = std::io::stdout().lock();
     out.write_all(summary_table(&results).as_bytes())?;
     for r in &results {

@@ -34,6 +34,34 @@ pub struct MeasureArgs {
     /// Layer thickness T, for --yade [m].
     #[arg(long)]
     pub thickness_m: Option<f64>,
+    /// --yade: measure the cracks of Yade iterations up to N (the file's `iter` column).
+    #[arg(long, requires = "yade", conflicts_with = "drive_start_iter")]
+    pub until_iter: Option<u64>,
+    /// --yade: iteration at which the drive started; with --speed-m-s and --at-offset-m, the
+    /// cracks up to that offset are measured.
+    #[arg(long, requires_all = ["yade", "speed_m_s", "at_offset_m"])]
+    pub drive_start_iter: Option<u64>,
+    /// --yade: boundary speed of each half v [m/s] (the offset is 2·v·t).
+    #[arg(long, requires = "drive_start_iter")]
+    pub speed_m_s: Option<f64>,
+    /// --yade: Yade's time step [s] (default: the file's time/iter, which must agree on every
+    /// row).
+    #[arg(long, requires = "drive_start_iter")]
+    pub dt_s: Option<f64>,
+    /// --yade: the axis the fault runs along in the file's frame (riedel's is y, with the
+    /// fault plane x = 0); x rotates the cracks by +90° about z into riedel's frame.
+    #[arg(long, value_enum, default_value_t = FaultAxis::Y)]
+    pub fault_axis: FaultAxis,
+    /// --yade: x of a point of the fault plane in the file's frame [m] (subtracted first).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub origin_x_m: f64,
+    /// --yade: y of a point of the fault plane in the file's frame [m].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub origin_y_m: f64,
+    /// --yade: the box in riedel's frame, `XMIN,XMAX,YMIN,YMAX` [m] (default: the cracks'
+    /// extent); the wall margins are taken from it.
+    #[arg(long, value_delimiter = ',', num_args = 4, allow_hyphen_values = true)]
+    pub box_m: Option<Vec<f64>>,
     /// Measure the cracks formed up to this offset [m] (run directories; default: the run's own).
     #[arg(long)]
     pub at_offset_m: Option<f64>,
@@ -65,6 +93,50 @@ pub struct MeasureArgs {
     /// (default: where the longer set is taken).
     #[arg(long, requires = "series")]
     pub tracked_at_offset_m: Option<f64>,
+}
+
+/// The axis a Yade box's fault runs along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FaultAxis {
+    /// Along y, plane x = 0 (riedel's frame).
+    Y,
+    /// Along x.
+    X,
+}
+
+/// Move the cracks of a file into riedel's frame: shift by the origin, then (fault along x)
+/// rotate by +90° about z, (x, y) → (−y, x), which keeps the sense of shear.
+pub fn to_riedel_frame(cracks: &mut [CrackEvent], axis: FaultAxis, origin: [f64; 2]) {
+    for c in cracks {
+        let (x, y) = (c.x_m - origin[0], c.y_m - origin[1]);
+        match axis {
+            FaultAxis::Y => (c.x_m, c.y_m) = (x, y),
+            FaultAxis::X => {
+                (c.x_m, c.y_m) = (-y, x);
+                (c.nx, c.ny) = (-c.ny, c.nx);
+            }
+        }
+    }
+}
+
+/// The time step of a Yade crack file: time/iter, which must agree on every row (a run at a
+/// constant dt) to a relative 10⁻⁹ [s].
+pub fn yade_dt_s(cracks: &[CrackEvent], file: &str) -> Result<f64> {
+    let mut dt: Option<f64> = None;
+    for c in cracks.iter().filter(|c| c.step > 0) {
+        let d = c.time_s / c.step as f64;
+        match dt {
+            None => dt = Some(d),
+            Some(d0) if ((d - d0) / d0).abs() > 1e-9 => bail!(
+                "{file}: time/iter is {d0:e} s on one row and {d:e} s at iter {} (the time step changed): give --dt-s",
+                c.step
+            ),
+            _ => {}
+        }
+    }
+    dt.with_context(|| {
+        format!("{file}: no row with iter > 0 to take the time step from: give --dt-s")
+    })
 }
 
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
@@ -115,23 +187,95 @@ fn num(v: &serde_json::Value, path: &[&str], file: &Path) -> Result<f64> {
         .with_context(|| format!("{}: {} is not a number", file.display(), path.join(".")))
 }
 
-/// Run `riedel measure`.
+/// Run `riedel measure`: the files it writes replace their old versions together (an update
+/// of the folder's `measure` set: files it does not write again stay).
 pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
+    let out = match (&a.out, &a.run, &a.yade) {
+        (Some(o), _, _) => o.clone(),
+        (None, Some(r), _) => r.clone(),
+        (None, None, Some(y)) => y
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from(".")),
+        _ => bail!("give a run directory or --yade FILE"),
+    };
+    let set = crate::io::OutputSet::begin_update("measure", &[&out])?;
+    run_in(a, g)?;
+    set.commit(serde_json::Value::Null)?;
+    Ok(())
+}
+
+fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
     let (cracks, layer, meas, view, out) = if let Some(y) = &a.yade {
         let (Some(top), Some(t)) = (a.top_z_m, a.thickness_m) else {
             bail!("--yade needs --top-z-m and --thickness-m");
         };
-        let text =
-            std::fs::read_to_string(y).with_context(|| format!("cannot read {}", y.display()))?;
-        let cracks = crate::dem::yade::parse_yade_cracks(&text, &y.display().to_string())?;
+        let name = y.display().to_string();
+        let text = std::fs::read_to_string(y).with_context(|| format!("cannot read {name}"))?;
+        let mut cracks = crate::dem::yade::parse_yade_cracks(&text, &name)?;
         if cracks.is_empty() {
-            bail!(
-                "{}: the crack file holds no crack: nothing to measure",
-                y.display()
-            );
+            bail!("{name}: the crack file holds no crack: nothing to measure");
         }
-        // The file does not give the box: its walls are taken at the cracks' extent.
-        let (lo, hi) = extent(&cracks);
+        to_riedel_frame(&mut cracks, a.fault_axis, [a.origin_x_m, a.origin_y_m]);
+        let n_file = cracks.len();
+        // Which cracks: up to an iteration, up to an offset, or all.
+        let (drive_start, speed, at) = match (a.until_iter, a.drive_start_iter) {
+            (Some(n), _) => {
+                cracks.retain(|c| c.step <= n);
+                g.info(format!(
+                    "{name}: {} of {n_file} cracks at iterations up to {n}",
+                    cracks.len()
+                ));
+                (f64::MIN, 1.0, f64::INFINITY)
+            }
+            (None, Some(i0)) => {
+                let v = a.speed_m_s.expect("required by clap");
+                let at = a.at_offset_m.expect("required by clap");
+                if !(v.is_finite() && v > 0.0) {
+                    bail!("--speed-m-s = {v} must be a speed > 0 [m/s]");
+                }
+                if !(at.is_finite() && at > 0.0) {
+                    bail!("--at-offset-m = {at} must be an offset > 0 [m]");
+                }
+                let dt = match a.dt_s {
+                    Some(d) if d.is_finite() && d > 0.0 => d,
+                    Some(d) => bail!("--dt-s = {d} must be a time step > 0 [s]"),
+                    None => yade_dt_s(&cracks, &name)?,
+                };
+                let t0 = i0 as f64 * dt;
+                let n = shear_box::cracks_until(&cracks, t0, v, at).len();
+                g.info(format!(
+                    "{name}: {n} of {n_file} cracks up to offset {at} m (drive from iteration {i0}, dt {dt:e} s, v {v} m/s)"
+                ));
+                (t0, v, at)
+            }
+            (None, None) => {
+                g.info(format!(
+                    "{name}: all {n_file} cracks used (no --until-iter or --drive-start-iter)"
+                ));
+                (f64::MIN, 1.0, f64::INFINITY)
+            }
+        };
+        if cracks.is_empty() {
+            bail!("{name}: no crack up to the cut-off: nothing to measure");
+        }
+        let (lo, hi) = match &a.box_m {
+            Some(b) => {
+                if !(b.iter().all(|v| v.is_finite()) && b[0] < b[1] && b[2] < b[3]) {
+                    bail!(
+                        "--box-m = {}: must be XMIN,XMAX,YMIN,YMAX with XMIN < XMAX and YMIN < YMAX [m]",
+                        b.iter()
+                            .map(|v| v.to_string())
+                            .collect::<Vec<_>>()
+                            .join(",")
+                    );
+                }
+                ([b[0], b[2]], [b[1], b[3]])
+            }
+            // The file does not give the box: its walls are taken at the cracks' extent.
+            None => extent(&cracks),
+        };
         let layer = Layer::new(top, t).with_extent(BoxExtent {
             x_min_m: lo[0],
             x_max_m: hi[0],
@@ -139,9 +283,10 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
             y_max_m: hi[1],
         });
         let opts = options(&a, None)?;
-        // a Yade file carries no offset: every crack is used (f64::MIN, not −∞: −∞ + ∞ is NaN
-        // and kept no crack)
-        let m = shear_box::measure_run(&cracks, layer, f64::MIN, 1.0, f64::INFINITY, &opts)?;
+        // Without an offset every crack kept is used (f64::MIN, not −∞: −∞ + ∞ is NaN and kept
+        // no crack).
+        let m = shear_box::measure_run(&cracks, layer, drive_start, speed, at, &opts)?;
+        let cracks = shear_box::cracks_until(&cracks, drive_start, speed, at);
         let out = a
             .out
             .clone()

@@ -100,6 +100,10 @@ pub fn main() -> ExitCode {
             if is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
+            if let Some(i) = e.downcast_ref::<sim::checkpoint::Interrupted>() {
+                eprintln!("riedel: {i}");
+                return ExitCode::from(sim::checkpoint::EXIT_INTERRUPTED);
+            }
             eprintln!("riedel: error: {e:#}");
             ExitCode::from(1)
         }

@@ -54,6 +54,17 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
         b.build().context("cannot start the thread pool")?
     };
     let mut cfg = load_config(&args.config)?;
+    // The folder is created and checked writable before the packing is made.
+    let dir = match args.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let stem = args
+        .out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "packing".into());
+    let set = crate::io::OutputSet::begin(&format!("pack_{stem}"), &[dir])?;
     if let Some(seed) = args.seed {
         match (&mut cfg.packing.generate, &mut cfg.packing.shear_box) {
             (Some(s), _) => s.seed = seed,
@@ -98,6 +109,7 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
     let seconds = t0.elapsed().as_secs_f64();
     write_string_atomic(&args.out, &packing::to_csv(&loaded.packing))
         .with_context(|| format!("cannot write {}", args.out.display()))?;
+    set.commit(serde_json::json!({ "config": args.config.display().to_string() }))?;
     let n = loaded.packing.radius.len();
     println!("packing:   {}", loaded.origin);
     println!("written:   {}", args.out.display());

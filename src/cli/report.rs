@@ -15,7 +15,7 @@ use super::sweep::{copy_topviews, plan, sweep, write_tables};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_each};
-use crate::io::write_string_atomic;
+use crate::io::{OutputSet, write_string_atomic};
 use crate::report::fig7::DEFAULT_POISSON;
 use crate::report::tables::{NamedFit, fit_summary_csv};
 
@@ -116,8 +116,18 @@ fn dem_points_with_sd(set: &EchelonSet) -> EchelonSet {
     out
 }
 
-/// Run `riedel report`.
-pub fn run(mut a: ReportArgs, g: Global) -> Result<()> {
+/// Run `riedel report`: its files under `reports/` and `fits/` appear together at the end, or
+/// not at all (the quick runs under `sims/out/quick/` are runs of their own).
+pub fn run(a: ReportArgs, g: Global) -> Result<()> {
+    let (reports, fits) = (a.root.join("reports"), a.root.join("fits"));
+    let set = OutputSet::begin("report", &[&reports, &fits])?;
+    let extra = serde_json::json!({ "samples": a.samples, "seed": a.seed });
+    run_in(a, g)?;
+    set.commit(extra)?;
+    Ok(())
+}
+
+fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
     a.threads = super::clamp_threads(a.threads)?; // warn once, not at every pool
     let fits_dir = a.root.join("fits");
     let reports = a.root.join("reports");

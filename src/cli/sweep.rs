@@ -23,7 +23,7 @@ use super::sim::shear_box::ShearBoxSummary;
 use super::sim::{self, ExperimentConfig, Outcome, SimConfig};
 use super::{Global, slurm};
 use crate::dataset::{EchelonSet, Material, Method, Record};
-use crate::io::write_string_atomic;
+use crate::io::{OutputSet, write_now, write_string_atomic};
 use crate::report::dem::{
     DemRun, LongerSet, aggregate_realizations, compare_with_table2, fig7_points, table2_id,
 };
@@ -248,7 +248,7 @@ impl RunGuard {
                 .map(|(j, t)| format!("{j}_{t}")),
         };
         let p = dir.join(RUNNING_FILE);
-        write_string_atomic(&p, &(serde_json::to_string_pretty(&m)? + "\n"))?;
+        write_now(&p, (serde_json::to_string_pretty(&m)? + "\n").as_bytes())?;
         let f = dir.join(FAILED_FILE);
         if f.exists() {
             std::fs::remove_file(&f).with_context(|| format!("cannot remove {}", f.display()))?;
@@ -303,14 +303,15 @@ impl RunGuard {
     }
 
     fn note_failure(&self, why: &str) -> Result<()> {
-        write_string_atomic(
+        write_now(
             &self.dir.join(FAILED_FILE),
-            &format!(
+            format!(
                 "{}\nhost {} pid {}\n",
                 why.trim(),
                 hostname(),
                 std::process::id()
-            ),
+            )
+            .as_bytes(),
         )?;
         let _ = std::fs::remove_file(self.dir.join(RUNNING_FILE));
         Ok(())
@@ -531,7 +532,12 @@ pub fn sweep(
         let name = r.id.replace('/', " ");
         let summary = if simulate {
             let guard = RunGuard::start(&r.out)?;
-            match sim::run_loaded(&r.config, &cfg, r.seed, &name, &r.out, None, g) {
+            // A run killed or interrupted earlier continues from its checkpoint.
+            let policy = sim::checkpoint::Policy {
+                resume: sim::checkpoint::Resume::IfPresent,
+                ..Default::default()
+            };
+            match sim::run_loaded(&r.config, &cfg, r.seed, &name, &r.out, None, &policy, g) {
                 Ok(Outcome::ShearBox(s)) => {
                     guard.done()?;
                     *s
@@ -960,9 +966,19 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     } else {
         (runs.clone(), Vec::new())
     };
+    // The tables, figures and dataset rows appear together at the end (each run's own files
+    // at the end of that run); the folders are checked writable before the first run.
+    let ds_dir = dataset.map(|d| match d.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    });
+    let mut targets = vec![a.reports.as_path()];
+    targets.extend(ds_dir);
+    let set = OutputSet::begin("sweep", &targets)?;
     let swept = pool.install(|| sweep(&todo, a.measure_only || a.collect, a.force, &g))?;
     copy_topviews(&swept, &a.reports.join("dem_standard"))?;
     let means = write_sweep_outputs(&swept, a.poisson, &a.reports, dataset, &g)?;
+    set.commit(serde_json::json!({ "runs": swept.len() }))?;
     g.info(format!(
         "{} runs of {} configs → {}/table2_dem_vs_paper.csv, fig7_twist_vs_kratio.svg",
         swept.len(),

@@ -332,58 +332,39 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
     Ok(())
 }
 
-/// Write a set of files as one: every file is first written to a temporary file beside its
-/// destination; only when all are written are they renamed into place (a failure removes the
-/// temporaries and leaves every destination as it was).
+/// Write a set of files as one output set ([`crate::io::OutputSet`]): they appear together,
+/// or (on an error or a kill) none of them does and every destination stays as it was.
 fn write_staged(files: &[(PathBuf, &str)]) -> Result<Vec<PathBuf>> {
     for (p, _) in files {
         if p.is_dir() {
             bail!("{} is a directory: cannot write a file there", p.display());
         }
     }
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
-    let stage = |path: &Path, text: &str| -> Result<PathBuf> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create directory {}", dir.display()))?;
-        let name = path
-            .file_name()
-            .with_context(|| format!("output path {} has no file name", path.display()))?;
-        let tmp = dir.join(format!(
-            ".{}.staged{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-        Ok(tmp)
+    let dir_of = |p: &Path| match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
     };
-    for (p, text) in files {
-        match stage(p, text) {
-            Ok(tmp) => staged.push((tmp, p.clone())),
-            Err(e) => {
-                for (tmp, _) in &staged {
-                    let _ = fs::remove_file(tmp);
-                }
-                return Err(e);
-            }
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for (p, _) in files {
+        let d = dir_of(p);
+        if !dirs.contains(&d) {
+            dirs.push(d);
         }
     }
-    let mut done = Vec::new();
-    for (tmp, p) in staged {
-        fs::rename(&tmp, &p).with_context(|| {
-            let _ = fs::remove_file(&tmp);
-            format!(
-                "cannot move {} into place as {}",
-                tmp.display(),
-                p.display()
-            )
-        })?;
-        done.push(p);
+    let Some((first, _)) = files.first() else {
+        return Ok(Vec::new());
+    };
+    let stem = first
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| "traces".into());
+    let targets: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    let set = crate::io::OutputSet::begin(&format!("traces_{stem}"), &targets)?;
+    for (p, text) in files {
+        crate::io::write_string_atomic(p, text)?;
     }
-    Ok(done)
+    set.commit(serde_json::Value::Null)?;
+    Ok(files.iter().map(|(p, _)| p.clone()).collect())
 }
 
 fn row_dist(a: &TracesArgs, auto: RowDist) -> RowDist {

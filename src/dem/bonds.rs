@@ -23,7 +23,7 @@ use super::params::LawConsts;
 
 /// A cohesive bond between particles `i < j` (40 B; its stiffness kn follows from the radii,
 /// [`stiffness`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bond {
     /// First particle.
     pub i: u32,

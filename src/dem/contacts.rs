@@ -16,7 +16,7 @@ use super::params::LawConsts;
 const NO_SLOT: u32 = u32::MAX;
 
 /// A candidate pair of the contact list, frictional when active.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Contact {
     /// First particle.
     pub i: u32,

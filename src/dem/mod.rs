@@ -53,4 +53,4 @@ pub use cracks::{CrackEvent, CrackKind};
 pub use error::DemError;
 pub use params::{Material, SimParams};
 pub use particles::{GroupMotion, Particles};
-pub use step::Sim;
+pub use step::{Sim, SimState};

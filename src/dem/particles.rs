@@ -172,7 +172,7 @@ pub fn surface_bounds(pos: &[V3], radius: &[f64]) -> (V3, V3) {
 
 /// The motion imposed on a group of particles. `None` leaves a degree of freedom free (integrated
 /// from forces); `Some(v)` prescribes its velocity, which the experiment driver may change between steps.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct GroupMotion {
     /// Prescribed velocity components (x, y, z) [m/s].
     pub velocity: [Option<f64>; 3],

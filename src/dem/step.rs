@@ -40,7 +40,7 @@ impl LawTask<'_> {
 }
 
 /// Wall time spent in each stage, summed over the steps.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageTimers {
     /// Contact list rebuilds.
     pub rebuild: Duration,
@@ -52,6 +52,62 @@ pub struct StageTimers {
     pub integrate: Duration,
     /// Removing broken bonds, making contacts.
     pub breaks: Duration,
+}
+
+/// Everything of a [`Sim`] that changes as it steps: what a checkpoint holds. The parts fixed
+/// at set-up (material, parameters, radii, masses, groups of the particles, the stored order)
+/// are rebuilt from the config by the same set-up and checked against the state on
+/// [`Sim::restore`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimState {
+    /// Particles [-] (checked).
+    pub n_particles: usize,
+    /// Σ radii [m] (checked: the same packing in the same order).
+    pub radius_sum_m: f64,
+    /// Time step [s] (checked).
+    pub dt_s: f64,
+    /// Positions [m].
+    pub pos: Vec<V3>,
+    /// Velocities [m/s].
+    pub vel: Vec<V3>,
+    /// Angular velocities [rad/s].
+    pub ang_vel: Vec<V3>,
+    /// Forces of the last step [N].
+    pub force: Vec<V3>,
+    /// Torques of the last step [N·m].
+    pub torque: Vec<V3>,
+    /// Group motions (the driver changes them).
+    pub groups: Vec<GroupMotion>,
+    /// Bonds, dead ones in place.
+    pub bonds: Vec<Bond>,
+    /// Dead bonds [-].
+    pub n_dead: usize,
+    /// Contact candidates.
+    pub contacts: Vec<Contact>,
+    /// Pending contacts, in break order.
+    pub pending: Vec<Contact>,
+    /// Positions at the last contact-list rebuild [m].
+    pub pos_ref: Vec<V3>,
+    /// Whether the next step rebuilds the contact list.
+    pub rebuild: bool,
+    /// Flush threshold ([`Sim::set_flush_limit`]).
+    pub flush_limit: Option<usize>,
+    /// Steps done [-].
+    pub step: u64,
+    /// Simulated time [s].
+    pub time_s: f64,
+    /// Tensile cracks [-].
+    pub cracks_tensile: u64,
+    /// Shear cracks [-].
+    pub cracks_shear: u64,
+    /// Σ bonds over steps [-].
+    pub bond_steps: u64,
+    /// Contact-list rebuilds [-].
+    pub n_rebuilds: u64,
+    /// Flushes [-].
+    pub n_flushes: u64,
+    /// Stage wall times so far.
+    pub timers: StageTimers,
 }
 
 /// A bonded-particle simulation.
@@ -205,6 +261,116 @@ impl Sim {
         };
         sim.rebuild_contacts();
         Ok(sim)
+    }
+
+    /// The state that stepping changes, for a checkpoint ([`SimState`]).
+    pub fn state(&self) -> SimState {
+        let p = &self.particles;
+        SimState {
+            n_particles: p.len(),
+            radius_sum_m: p.radius.iter().sum(),
+            dt_s: self.params.dt_s,
+            pos: p.pos.clone(),
+            vel: p.vel.clone(),
+            ang_vel: p.ang_vel.clone(),
+            force: p.force.clone(),
+            torque: p.torque.clone(),
+            groups: self.groups.clone(),
+            bonds: self.bonds.clone(),
+            n_dead: self.n_dead,
+            contacts: self.contacts.clone(),
+            pending: self.pending.contacts.clone(),
+            pos_ref: self.pos_ref.clone(),
+            rebuild: self.rebuild,
+            flush_limit: self.flush_limit,
+            step: self.step,
+            time_s: self.time_s,
+            cracks_tensile: self.cracks_tensile,
+            cracks_shear: self.cracks_shear,
+            bond_steps: self.bond_steps,
+            n_rebuilds: self.n_rebuilds,
+            n_flushes: self.n_flushes,
+            timers: self.timers,
+        }
+    }
+
+    /// Continue from `s`, taken by [`Sim::state`] of a simulation set up the same way (same
+    /// packing, material, parameters and groups): afterwards this simulation steps exactly as
+    /// the one the state was taken from would have. Refuses a state of another set-up.
+    pub fn restore(&mut self, s: SimState) -> Result<(), DemError> {
+        let n = self.particles.len();
+        let radius_sum: f64 = self.particles.radius.iter().sum();
+        let mismatch = |what: &str, v: String| {
+            Err(DemError::invalid(
+                "checkpoint",
+                v,
+                format!("{what} differs from this run's set-up: not a state of this run"),
+            ))
+        };
+        if s.n_particles != n {
+            return mismatch("the particle count", s.n_particles.to_string());
+        }
+        if s.radius_sum_m.to_bits() != radius_sum.to_bits() {
+            return mismatch("the packing (Σ radii)", format!("{:e} m", s.radius_sum_m));
+        }
+        if s.dt_s.to_bits() != self.params.dt_s.to_bits() {
+            return mismatch("the time step", format!("{:e} s", s.dt_s));
+        }
+        if s.groups.len() != self.groups.len() {
+            return mismatch("the number of groups", s.groups.len().to_string());
+        }
+        for (what, len) in [
+            ("positions", s.pos.len()),
+            ("velocities", s.vel.len()),
+            ("angular velocities", s.ang_vel.len()),
+            ("forces", s.force.len()),
+            ("torques", s.torque.len()),
+            ("reference positions", s.pos_ref.len()),
+        ] {
+            if len != n {
+                return mismatch(what, format!("{len} rows"));
+            }
+        }
+        let pair_ok = |i: u32, j: u32| i < j && (j as usize) < n;
+        if let Some(b) = s.bonds.iter().find(|b| !pair_ok(b.i, b.j)) {
+            return mismatch("a bond", format!("({}, {})", b.i, b.j));
+        }
+        if let Some(c) = s
+            .contacts
+            .iter()
+            .chain(&s.pending)
+            .find(|c| !pair_ok(c.i, c.j))
+        {
+            return mismatch("a contact", format!("({}, {})", c.i, c.j));
+        }
+        let p = &mut self.particles;
+        p.pos = s.pos;
+        p.vel = s.vel;
+        p.ang_vel = s.ang_vel;
+        p.force = s.force;
+        p.torque = s.torque;
+        self.groups = s.groups;
+        self.bonds = s.bonds;
+        self.n_dead = s.n_dead;
+        self.contacts = s.contacts;
+        self.pending = Pending::new(n);
+        for c in s.pending {
+            self.pending.push(c);
+        }
+        self.pos_ref = s.pos_ref;
+        self.rebuild = s.rebuild;
+        self.flush_limit = s.flush_limit;
+        self.step = s.step;
+        self.time_s = s.time_s;
+        self.cracks_tensile = s.cracks_tensile;
+        self.cracks_shear = s.cracks_shear;
+        self.bond_steps = s.bond_steps;
+        self.n_rebuilds = s.n_rebuilds;
+        self.n_flushes = s.n_flushes;
+        self.timers = s.timers;
+        self.after_bond_removal();
+        self.after_contact_change();
+        Ok(())
     }
 
     /// Verlet skin of the contact list [m].

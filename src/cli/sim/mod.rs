@@ -54,8 +54,9 @@ use crate::dem::experiment::uniaxial::UniaxialSpec;
 use crate::dem::measure::MeasureOptions;
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::{CrackEvent, DemError, Material, Particles, Sim, SimParams, setup, vtk};
-use crate::io::write_string_atomic;
+use crate::io::{OutputSet, write_now, write_string_atomic};
 
+pub mod checkpoint;
 pub mod cracks_file;
 pub mod shear_box;
 pub mod uniaxial;
@@ -78,6 +79,16 @@ pub struct SimArgs {
     /// Do not add the point to any dataset.
     #[arg(long)]
     pub no_dataset: bool,
+    /// Continue a shear-box run from the checkpoint in its output folder (`checkpoint.bin`,
+    /// written every --checkpoint-every-s and on Ctrl-C); it ends as the uninterrupted run would.
+    #[arg(long)]
+    pub resume: bool,
+    /// Seconds of wall time between checkpoints of a shear-box run (0: none on time).
+    #[arg(long, default_value_t = checkpoint::DEFAULT_EVERY_S)]
+    pub checkpoint_every_s: f64,
+    /// Also write a checkpoint every N steps.
+    #[arg(long)]
+    pub checkpoint_every_steps: Option<u64>,
 }
 
 /// Where simulated points go by default.
@@ -408,8 +419,9 @@ pub fn load_packing_with(
         });
     }
     let (p, rep) = make()?;
-    write_string_atomic(&csv_path, &packing::to_csv(&p))?;
-    write_string_atomic(&rep_path, &serde_json::to_string_pretty(&rep)?)?;
+    // The cache is content-addressed and outside any run's output set: written now.
+    write_now(&csv_path, packing::to_csv(&p).as_bytes())?;
+    write_now(&rep_path, serde_json::to_string_pretty(&rep)?.as_bytes())?;
     Ok(LoadedPacking {
         packing: p,
         origin: format!("{what}, cached in {}", csv_path.display()),
@@ -628,7 +640,17 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
         b.build().context("cannot start the thread pool")?
     };
     let dataset = (!args.no_dataset).then_some(args.dataset.as_path());
-    pool.install(|| run_file(&args.config, args.out.as_deref(), dataset, &g).map(|_| ()))
+    let policy = checkpoint::Policy {
+        every_s: args.checkpoint_every_s,
+        every_steps: args.checkpoint_every_steps,
+        resume: if args.resume {
+            checkpoint::Resume::Required
+        } else {
+            checkpoint::Resume::No
+        },
+    };
+    policy.validate()?;
+    pool.install(|| run_file(&args.config, args.out.as_deref(), dataset, &policy, &g).map(|_| ()))
 }
 
 /// What one config file produced.
@@ -646,6 +668,7 @@ pub fn run_file(
     config: &Path,
     out: Option<&Path>,
     dataset: Option<&Path>,
+    policy: &checkpoint::Policy,
     g: &Global,
 ) -> Result<Outcome> {
     let cfg = load_config(config)?;
@@ -656,11 +679,13 @@ pub fn run_file(
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("sims/out").join(&stem));
-    run_loaded(config, &cfg, None, &stem, &out, dataset, g)
+    run_loaded(config, &cfg, None, &stem, &out, dataset, policy, g)
 }
 
 /// Run a loaded config (`cfg`, read from `config`, with its packing seed replaced by `seed`
-/// when given: see [`SimConfig::with_seed`]) into `out`, naming the run `stem` in messages.
+/// when given: see [`SimConfig::with_seed`]) into `out`, naming the run `stem` in messages;
+/// a shear box checkpoints and resumes by `policy`.
+#[allow(clippy::too_many_arguments)]
 pub fn run_loaded(
     config: &Path,
     cfg: &SimConfig,
@@ -668,9 +693,19 @@ pub fn run_loaded(
     stem: &str,
     out: &Path,
     dataset: Option<&Path>,
+    policy: &checkpoint::Policy,
     g: &Global,
 ) -> Result<Outcome> {
     let base = config.parent().map(Path::to_path_buf).unwrap_or_default();
+    // The run's files (and the dataset row) appear together at the end or not at all; the
+    // folders are created and checked writable before the packing is made.
+    let ds_dir = dataset.map(|d| match d.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    });
+    let mut targets = vec![out];
+    targets.extend(ds_dir);
+    let set = OutputSet::begin("sim", &targets)?;
     let pk = load_packing(cfg, &base, Some(Path::new(CACHE_DIR)))?;
     g.info(format!(
         "{}: {} spheres from {}",
@@ -678,14 +713,24 @@ pub fn run_loaded(
         pk.packing.radius.len(),
         pk.origin
     ));
-    match cfg.experiment {
-        ExperimentConfig::Uniaxial(spec) => Ok(Outcome::Uniaxial(uniaxial::run_and_write(
+    let outcome = match cfg.experiment {
+        ExperimentConfig::Uniaxial(spec) => Outcome::Uniaxial(uniaxial::run_and_write(
             cfg, &spec, config, stem, pk, out, g,
+        )?),
+        ExperimentConfig::ShearBox(spec) => Outcome::ShearBox(Box::new(shear_box::run_and_write(
+            cfg, &spec, config, seed, stem, pk, out, dataset, policy, g,
         )?)),
-        ExperimentConfig::ShearBox(spec) => Ok(Outcome::ShearBox(Box::new(
-            shear_box::run_and_write(cfg, &spec, config, seed, stem, pk, out, dataset, g)?,
-        ))),
+    };
+    set.commit(serde_json::json!({
+        "config": config.display().to_string(),
+        "seed": seed,
+    }))?;
+    // The run is complete and in place: its checkpoint is no longer needed.
+    let ck = out.join(checkpoint::FILE);
+    if ck.exists() {
+        std::fs::remove_file(&ck).with_context(|| format!("cannot remove {}", ck.display()))?;
     }
+    Ok(outcome)
 }
 
 /// Where generated packings are cached (relative to the working directory).

@@ -7,11 +7,13 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::checkpoint::{self, Checkpoint, Interrupted};
 use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, step_bar};
 use crate::cli::Global;
 use crate::dataset::{self, Material, Method, Record};
 use crate::dem::experiment::shear_box::{
-    self, Progress, RunMeasurement, Series, ShearBoxResult, ShearBoxSetup, ShearBoxSpec,
+    self, LoopState, Progress, RunMeasurement, RunView, Series, ShearBoxResult, ShearBoxSetup,
+    ShearBoxSpec,
 };
 use crate::dem::measure::track::LongerSetSummary;
 use crate::dem::{CrackEvent, Sim};
@@ -50,21 +52,47 @@ pub fn run_config(
     pk: LoadedPacking,
     mut observer: impl FnMut(&Sim, f64) -> ControlFlow<()>,
 ) -> Result<(ShearBoxSummary, Vec<Progress>, Vec<CrackEvent>, Sim)> {
+    run_config_from(cfg, spec, config_name, pk, None, |v| {
+        observer(v.sim, v.offset_m)
+    })
+}
+
+/// [`run_config`] continuing from `resume` when given (a checkpoint of this run: the set-up is
+/// made again from the config and the checkpoint's state put in place), with an observer that
+/// sees the whole [`RunView`] (enough to write a checkpoint).
+pub fn run_config_from(
+    cfg: &SimConfig,
+    spec: &ShearBoxSpec,
+    config_name: &str,
+    pk: LoadedPacking,
+    resume: Option<Checkpoint>,
+    mut observer: impl FnMut(&RunView) -> ControlFlow<()>,
+) -> Result<(ShearBoxSummary, Vec<Progress>, Vec<CrackEvent>, Sim)> {
     let porosity = pk.packing.porosity();
     let mut sim = build_sim(cfg, pk.packing)?;
     let setup = shear_box::prepare(&mut sim, spec)?;
-    let mut cracks = Vec::new();
-    let mut progress = Vec::new();
+    let (mut cracks, mut progress, mut state, wall_before) = match resume {
+        Some(c) => {
+            sim.restore(c.sim)?;
+            (c.cracks, c.progress, c.state, c.wall_s)
+        }
+        None => (Vec::new(), Vec::new(), LoopState::default(), 0.0),
+    };
     let clock = RunClock::start();
-    let result = shear_box::run(
+    let result = shear_box::run_from(
         &mut sim,
         &setup,
         spec,
         &mut cracks,
         &mut progress,
+        &mut state,
         &mut observer,
     )?;
-    let stats = clock.stats(&sim, config_name, pk.origin, pk.generated, porosity);
+    let mut stats = clock.stats(&sim, config_name, pk.origin, pk.generated, porosity);
+    if wall_before > 0.0 {
+        stats.wall_s += wall_before;
+        stats.ns_per_bond_step = stats.wall_s * 1e9 / sim.bond_steps.max(1) as f64;
+    }
     let measurement = shear_box::measure_run(
         &cracks,
         shear_box::layer_of(&setup),
@@ -158,7 +186,7 @@ pub fn upsert_dataset(path: &Path, rec: Record) -> Result<()> {
 /// again without a usable point must not leave its earlier point behind); returns whether one
 /// was there. A missing file is left missing.
 pub fn remove_dataset_row(path: &Path, id: &str, source: &str) -> Result<bool> {
-    if !path.exists() {
+    if !crate::io::staged(path).exists() {
         return Ok(false);
     }
     set_dataset_row(path, id, source, None)
@@ -166,8 +194,10 @@ pub fn remove_dataset_row(path: &Path, id: &str, source: &str) -> Result<bool> {
 
 fn set_dataset_row(path: &Path, id: &str, source: &str, rec: Option<Record>) -> Result<bool> {
     let name = path.display().to_string();
-    let mut records = if path.exists() {
-        let bytes = std::fs::read(path)?;
+    // Within an output set, the version this command already wrote.
+    let current = crate::io::staged(path);
+    let mut records = if current.exists() {
+        let bytes = std::fs::read(&current)?;
         dataset::parse_csv(&bytes, &name)?.records
     } else {
         Vec::new()
@@ -418,6 +448,34 @@ pub fn remeasure(
     dataset: Option<&Path>,
     g: &Global,
 ) -> Result<ShearBoxSummary> {
+    // The measurement's files replace their old versions in the run's set together.
+    let ds_dir = dataset.map(|d| match d.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    });
+    let mut targets = vec![out];
+    targets.extend(ds_dir);
+    let set = crate::io::OutputSet::begin_update("sim", &targets)?;
+    let summary = remeasure_in(cfg, spec, config, seed, stem, out, dataset, g)?;
+    set.commit(serde_json::json!({
+        "config": config.display().to_string(),
+        "seed": seed,
+        "measured_again": true,
+    }))?;
+    Ok(summary)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn remeasure_in(
+    cfg: &SimConfig,
+    spec: &ShearBoxSpec,
+    config: &Path,
+    seed: Option<u64>,
+    stem: &str,
+    out: &Path,
+    dataset: Option<&Path>,
+    g: &Global,
+) -> Result<ShearBoxSummary> {
     let sp = out.join("summary.json");
     let text =
         std::fs::read_to_string(&sp).with_context(|| format!("cannot read {}", sp.display()))?;
@@ -459,7 +517,9 @@ pub fn remeasure(
     Ok(summary)
 }
 
-/// Run and write the outputs into `out`; add the point to `dataset` when given.
+/// Run and write the outputs into `out`; add the point to `dataset` when given. Checkpoints
+/// follow `policy` ([`super::checkpoint`]); Ctrl-C writes one and returns
+/// [`Interrupted`].
 #[allow(clippy::too_many_arguments)]
 pub fn run_and_write(
     cfg: &SimConfig,
@@ -470,43 +530,122 @@ pub fn run_and_write(
     pk: LoadedPacking,
     out: &Path,
     dataset: Option<&Path>,
+    policy: &checkpoint::Policy,
     g: &Global,
 ) -> Result<ShearBoxSummary> {
+    policy.validate()?;
+    let run_hash = run_sha256(config, seed)?;
+    let ck_path = out.join(checkpoint::FILE);
+    let resume = match policy.resume {
+        checkpoint::Resume::No => {
+            if ck_path.exists() {
+                g.info(format!(
+                    "{stem}: {} is there but not used (--resume continues it); starting from step 0",
+                    ck_path.display()
+                ));
+            }
+            None
+        }
+        checkpoint::Resume::Required => {
+            if !ck_path.exists() {
+                anyhow::bail!(
+                    "--resume: no checkpoint in {} (a run writes {} every --checkpoint-every-s seconds and on Ctrl-C)",
+                    out.display(),
+                    checkpoint::FILE
+                );
+            }
+            Some(checkpoint::read(&ck_path, &run_hash)?)
+        }
+        checkpoint::Resume::IfPresent if ck_path.exists() => {
+            match checkpoint::read(&ck_path, &run_hash) {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    g.info(format!(
+                        "{stem}: checkpoint not used ({e:#}); starting from step 0"
+                    ));
+                    None
+                }
+            }
+        }
+        checkpoint::Resume::IfPresent => None,
+    };
+    if let Some(c) = &resume {
+        g.info(format!(
+            "{stem}: continuing from {} at step {} (offset {:.4} m)",
+            ck_path.display(),
+            c.sim.step,
+            c.state.offset_m
+        ));
+    }
+    let flag = checkpoint::interrupt_flag();
     let mut bar = None;
-    let mut vtk_err: Option<anyhow::Error> = None;
-    let (mut summary, progress, cracks, sim) = run_config(
-        cfg,
-        spec,
-        &config.display().to_string(),
-        pk,
-        |sim, offset| {
-            if sim.step == 1 {
+    let mut io_err: Option<anyhow::Error> = None;
+    let mut interrupted_at: Option<u64> = None;
+    let mut last_ck = std::time::Instant::now();
+    let wall_before = resume.as_ref().map_or(0.0, |c| c.wall_s);
+    let started = std::time::Instant::now();
+    let (mut summary, progress, cracks, sim) =
+        run_config_from(cfg, spec, &config.display().to_string(), pk, resume, |v| {
+            let sim = v.sim;
+            if bar.is_none() {
                 let dt = sim.params.dt_s;
                 let total =
                     spec.settle_steps + (spec.offset_m / (2.0 * spec.speed_m_s * dt)).ceil() as u64;
-                bar = step_bar(g, total);
+                bar = Some(step_bar(g, total));
             }
-            if let Some(b) = &bar
+            if let Some(Some(b)) = &bar
                 && sim.step % 50 == 0
             {
                 b.set_position(sim.step);
                 b.set_message(format!(
-                    "offset {offset:.3} m  cracks {} tensile / {} shear",
-                    sim.cracks_tensile, sim.cracks_shear
+                    "offset {:.3} m  cracks {} tensile / {} shear",
+                    v.offset_m, sim.cracks_tensile, sim.cracks_shear
                 ));
             }
             if let Err(e) = super::periodic_vtk(cfg, out, sim) {
-                vtk_err = Some(e);
+                io_err = Some(e.context("writing a VTK snapshot"));
+                return ControlFlow::Break(());
+            }
+            let stop = checkpoint::interrupted(&flag);
+            let due = policy.every_steps.is_some_and(|n| sim.step % n == 0)
+                || (policy.every_s > 0.0 && last_ck.elapsed().as_secs_f64() >= policy.every_s);
+            if stop || due {
+                let c = checkpoint::Checkpoint {
+                    format: checkpoint::FORMAT,
+                    riedel_version: env!("CARGO_PKG_VERSION").to_string(),
+                    run_sha256: run_hash.clone(),
+                    sim: sim.state(),
+                    state: *v.state,
+                    cracks: v.cracks.to_vec(),
+                    progress: v.progress.to_vec(),
+                    wall_s: wall_before + started.elapsed().as_secs_f64(),
+                };
+                if let Err(e) = checkpoint::write(out, &c) {
+                    io_err = Some(e.context("writing a checkpoint"));
+                    return ControlFlow::Break(());
+                }
+                last_ck = std::time::Instant::now();
+            }
+            if stop {
+                interrupted_at = Some(sim.step);
                 return ControlFlow::Break(());
             }
             ControlFlow::Continue(())
-        },
-    )?;
-    if let Some(b) = &bar {
+        })?;
+    if let Some(Some(b)) = &bar {
         b.finish_and_clear();
     }
-    if let Some(e) = vtk_err {
-        return Err(e.context("writing a VTK snapshot"));
+    if let Some(e) = io_err {
+        return Err(e);
+    }
+    if let Some(step) = interrupted_at {
+        return Err(Interrupted {
+            step,
+            path: ck_path,
+            config: config.display().to_string(),
+            out: out.display().to_string(),
+        }
+        .into());
     }
     summary.config_sha256 = run_sha256(config, seed)?;
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;

@@ -227,7 +227,7 @@ pub struct ShearBoxSetup {
 }
 
 /// One row of `progress.csv`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Progress {
     /// Relative offset of the halves 2·v·t since the drive started [m].
     pub offset_m: f64,
@@ -394,6 +394,38 @@ fn progress_row(sim: &Sim, drive_start: f64, spec: &ShearBoxSpec, t: f64) -> Pro
     }
 }
 
+/// Where [`run_from`] stands between two steps: what a checkpoint holds besides the
+/// simulation, its cracks and its progress rows.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LoopState {
+    /// Settling steps done [-].
+    pub settled: u64,
+    /// Time at which the drive started [s], once it has.
+    pub drive_start_s: Option<f64>,
+    /// Cracks during settling (tensile, shear) [-].
+    pub cracks_settling: (u64, u64),
+    /// Offset of the next progress row [m].
+    pub next_row_m: f64,
+    /// Offset reached [m].
+    pub offset_m: f64,
+    /// Largest kinetic/elastic ratio of the progress rows so far [-].
+    pub max_kinetic_over_elastic: f64,
+}
+
+/// What the observer of [`run_from`] sees after each step: enough to write a checkpoint.
+pub struct RunView<'a> {
+    /// The simulation.
+    pub sim: &'a Sim,
+    /// Offset reached [m] (0 while settling).
+    pub offset_m: f64,
+    /// The loop's own state.
+    pub state: &'a LoopState,
+    /// Crack events so far.
+    pub cracks: &'a [CrackEvent],
+    /// Progress rows so far.
+    pub progress: &'a [Progress],
+}
+
 /// Settle, then drive the halves up to the offset, pushing crack events onto `cracks` and a
 /// [`Progress`] row at the start of the drive and every `progress_every_m` of offset.
 /// `observer` sees the simulation after each step with the current offset [m] and may stop it.
@@ -405,60 +437,115 @@ pub fn run(
     progress: &mut Vec<Progress>,
     mut observer: impl FnMut(&Sim, f64) -> ControlFlow<()>,
 ) -> Result<ShearBoxResult, DemError> {
+    let mut state = LoopState::default();
+    run_from(sim, setup, spec, cracks, progress, &mut state, |v| {
+        observer(v.sim, v.offset_m)
+    })
+}
+
+/// [`run`] from `state` (default: the start; or a checkpoint's, with the simulation, cracks and
+/// progress rows restored from the same checkpoint): the steps after a resume are those the
+/// uninterrupted run takes. `observer` sees a [`RunView`] after each step and may stop the run
+/// (`stopped_early` in the result; `state` then says where it stopped).
+pub fn run_from(
+    sim: &mut Sim,
+    setup: &ShearBoxSetup,
+    spec: &ShearBoxSpec,
+    cracks: &mut Vec<CrackEvent>,
+    progress: &mut Vec<Progress>,
+    state: &mut LoopState,
+    mut observer: impl FnMut(&RunView) -> ControlFlow<()>,
+) -> Result<ShearBoxResult, DemError> {
     let t = setup.thickness_m;
     let every = spec.progress_every_m.unwrap_or(spec.offset_m / 40.0);
     let mut stopped = false;
-    for _ in 0..spec.settle_steps {
+    while state.drive_start_s.is_none() && state.settled < spec.settle_steps {
         sim.step(cracks)?;
-        if observer(sim, 0.0).is_break() {
+        state.settled += 1;
+        let view = RunView {
+            sim,
+            offset_m: 0.0,
+            state,
+            cracks,
+            progress,
+        };
+        if observer(&view).is_break() {
             stopped = true;
             break;
         }
     }
-    let settling = (sim.cracks_tensile, sim.cracks_shear);
-    let drive_start = sim.time_s;
-    let v = setup.velocity_negative_m_s;
-    sim.groups[1] = GroupMotion::driven(v);
-    sim.groups[2] = GroupMotion::driven([-v[0], -v[1], -v[2]]);
-    progress.push(progress_row(sim, drive_start, spec, t));
-    let mut next = every;
-    let mut offset = 0.0;
-    let mut max_ratio: f64 = 0.0;
-    while !stopped && offset < spec.offset_m {
+    if stopped && state.settled < spec.settle_steps {
+        // Stopped while settling: the drive has not started.
+        return Ok(ShearBoxResult {
+            steps: sim.step,
+            offset_m: 0.0,
+            drive_start_s: sim.time_s,
+            cracks_settling: (sim.cracks_tensile, sim.cracks_shear),
+            cracks_tensile: sim.cracks_tensile,
+            cracks_shear: sim.cracks_shear,
+            max_kinetic_over_elastic: 0.0,
+            stopped_early: true,
+        });
+    }
+    let drive_start = match state.drive_start_s {
+        Some(d) => d,
+        None => {
+            state.cracks_settling = (sim.cracks_tensile, sim.cracks_shear);
+            let d = sim.time_s;
+            state.drive_start_s = Some(d);
+            let v = setup.velocity_negative_m_s;
+            sim.groups[1] = GroupMotion::driven(v);
+            sim.groups[2] = GroupMotion::driven([-v[0], -v[1], -v[2]]);
+            progress.push(progress_row(sim, d, spec, t));
+            state.next_row_m = every;
+            state.offset_m = 0.0;
+            d
+        }
+    };
+    while !stopped && state.offset_m < spec.offset_m {
         if sim.step >= spec.max_steps {
             return Err(DemError::invalid(
                 "experiment.max_steps",
                 spec.max_steps,
                 format!(
-                    "reached at offset {offset:.4e} m of {:.4e} m: raise it or lower the offset",
-                    spec.offset_m
+                    "reached at offset {:.4e} m of {:.4e} m: raise it or lower the offset",
+                    state.offset_m, spec.offset_m
                 ),
             ));
         }
         sim.step(cracks)?;
-        offset = offset_at(sim.time_s, drive_start, spec.speed_m_s);
-        if offset >= next - 1e-12 * every || offset >= spec.offset_m {
+        let offset = offset_at(sim.time_s, drive_start, spec.speed_m_s);
+        state.offset_m = offset;
+        if offset >= state.next_row_m - 1e-12 * every || offset >= spec.offset_m {
             let row = progress_row(sim, drive_start, spec, t);
             if row.kinetic_over_elastic.is_finite() {
-                max_ratio = max_ratio.max(row.kinetic_over_elastic);
+                state.max_kinetic_over_elastic =
+                    state.max_kinetic_over_elastic.max(row.kinetic_over_elastic);
             }
             progress.push(row);
-            while next <= offset + 1e-12 * every {
-                next += every;
+            while state.next_row_m <= offset + 1e-12 * every {
+                state.next_row_m += every;
             }
         }
-        if observer(sim, offset).is_break() {
+        let view = RunView {
+            sim,
+            offset_m: offset,
+            state,
+            cracks,
+            progress,
+        };
+        if observer(&view).is_break() {
             stopped = true;
         }
     }
     Ok(ShearBoxResult {
         steps: sim.step,
-        offset_m: offset,
+        offset_m: state.offset_m,
         drive_start_s: drive_start,
-        cracks_settling: settling,
+        cracks_settling: state.cracks_settling,
         cracks_tensile: sim.cracks_tensile,
         cracks_shear: sim.cracks_shear,
-        max_kinetic_over_elastic: max_ratio,
+        max_kinetic_over_elastic: state.max_kinetic_over_elastic,
         stopped_early: stopped,
     })
 }

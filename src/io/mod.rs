@@ -1,6 +1,11 @@
 //! File output helpers shared by the CLI: every output is written to a temporary file in the
 //! destination directory and renamed into place, so a failed run never leaves a half-written file
-//! nor destroys the previous one.
+//! nor destroys the previous one; inside an open [`OutputSet`] the file is staged instead and
+//! the whole set appears at its commit ([`set`]).
+
+pub mod set;
+
+pub use set::{OutputSet, recover, staged};
 
 use std::fs;
 use std::io::Write;
@@ -11,6 +16,26 @@ use anyhow::{Context, Result};
 /// Write `bytes` to `path` atomically (temporary file in the same directory, then rename).
 /// Creates the parent directory when missing.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let staged = set::route(path)?;
+    if staged != path {
+        if let Some(d) = staged.parent() {
+            fs::create_dir_all(d)
+                .with_context(|| format!("cannot create directory {}", d.display()))?;
+        }
+        return fs::write(&staged, bytes).with_context(|| {
+            format!(
+                "cannot write {} (staged for {})",
+                staged.display(),
+                path.display()
+            )
+        });
+    }
+    write_now(path, bytes)
+}
+
+/// Write `bytes` to `path` atomically now, outside any open output set (checkpoints, which
+/// must be on disk while the run goes on).
+pub fn write_now(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -28,8 +53,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     {
         let mut f = fs::File::create(&tmp)
             .with_context(|| format!("cannot create temporary file {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        if let Err(e) = f.write_all(bytes) {
+            drop(f);
+            let _ = fs::remove_file(&tmp);
+            return Err(e).with_context(|| format!("cannot write {}", tmp.display()));
+        }
         f.sync_all().ok();
     }
     fs::rename(&tmp, path).with_context(|| {

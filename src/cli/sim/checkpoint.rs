@@ -1,0 +1,195 @@
+//! Checkpoints of shear-box runs: `checkpoint.bin` in the run's folder, written atomically
+//! every `--checkpoint-every-s` seconds (and `--checkpoint-every-steps` steps), and on Ctrl-C
+//! (SIGINT), after which the run exits with status 130. `riedel sim CONFIG --out DIR --resume`
+//! (and `riedel sweep`, always) continues from it; the run then ends with the same files, byte
+//! for byte, as one never interrupted (summary.json's wall and CPU times aside). A checkpoint
+//! of another config, seed, generator or riedel version is refused.
+//!
+//! Format: the 8 bytes `RIEDELCK`, then the [`Checkpoint`] in postcard (serde, little-endian
+//! varints; f64 as their 8 bytes, so nothing is rounded).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::dem::experiment::shear_box::{LoopState, Progress};
+use crate::dem::{CrackEvent, SimState};
+
+/// The checkpoint's file name in the run folder.
+pub const FILE: &str = "checkpoint.bin";
+const MAGIC: &[u8; 8] = b"RIEDELCK";
+/// Version of the checkpoint layout.
+pub const FORMAT: u32 = 1;
+/// Default interval between checkpoints [s].
+pub const DEFAULT_EVERY_S: f64 = 300.0;
+
+/// Everything a shear-box run needs to continue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// [`FORMAT`].
+    pub format: u32,
+    /// riedel's version that wrote it.
+    pub riedel_version: String,
+    /// The run's hash (config text, generator version, seed: `summary.json`'s `config_sha256`).
+    pub run_sha256: String,
+    /// The simulation's changing state.
+    pub sim: SimState,
+    /// The loop's state.
+    pub state: LoopState,
+    /// Crack events so far.
+    pub cracks: Vec<CrackEvent>,
+    /// Progress rows so far.
+    pub progress: Vec<Progress>,
+    /// Stepping wall time before this checkpoint [s].
+    pub wall_s: f64,
+}
+
+/// When to write checkpoints, and whether to continue from one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Policy {
+    /// Wall-clock interval [s]; 0 = none on time.
+    pub every_s: f64,
+    /// Step interval; `None` = none on steps.
+    pub every_steps: Option<u64>,
+    /// What to do with a checkpoint found in the run folder.
+    pub resume: Resume,
+}
+
+/// What to do with a checkpoint found in the run folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resume {
+    /// Start from step 0 (the checkpoint is replaced by this run's).
+    No,
+    /// Continue from it when it belongs to this run; start afresh otherwise (`sweep`).
+    IfPresent,
+    /// Continue from it; an error when there is none or it belongs to another run (`sim --resume`).
+    Required,
+}
+
+impl Default for Policy {
+    fn default() -> Self {
+        Policy {
+            every_s: DEFAULT_EVERY_S,
+            every_steps: None,
+            resume: Resume::No,
+        }
+    }
+}
+
+impl Policy {
+    /// Check the intervals.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.every_s.is_finite() && self.every_s >= 0.0) {
+            bail!(
+                "--checkpoint-every-s = {} must be a finite number of seconds >= 0",
+                self.every_s
+            );
+        }
+        if self.every_steps == Some(0) {
+            bail!("--checkpoint-every-steps = 0 must be >= 1");
+        }
+        Ok(())
+    }
+}
+
+/// A run stopped by Ctrl-C after writing its checkpoint (exit status 130).
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "interrupted at step {step}; checkpoint written to {}: continue with `riedel sim {config} --out {out} --resume` (or run the same sweep again)",
+    path.display()
+)]
+pub struct Interrupted {
+    /// Step at which the run stopped [-].
+    pub step: u64,
+    /// The checkpoint.
+    pub path: PathBuf,
+    /// The config, as given.
+    pub config: String,
+    /// The run folder, as given.
+    pub out: String,
+}
+
+/// Exit status of an interrupted run (128 + SIGINT, as shells report it).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// The flag that Ctrl-C raises. The first SIGINT sets it (the run stops at the next step
+/// boundary, writes its checkpoint, exits 130); a second one while it is set ends the process
+/// at once with status 130.
+pub fn interrupt_flag() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let f = Arc::new(AtomicBool::new(false));
+        use signal_hook::consts::SIGINT;
+        // Order matters: the conditional shutdown sees the flag before this SIGINT sets it.
+        let _ = signal_hook::flag::register_conditional_shutdown(
+            SIGINT,
+            EXIT_INTERRUPTED as i32,
+            f.clone(),
+        );
+        let _ = signal_hook::flag::register(SIGINT, f.clone());
+        f
+    })
+    .clone()
+}
+
+/// Whether Ctrl-C was pressed (without registering the handler).
+pub fn interrupted(flag: &AtomicBool) -> bool {
+    flag.load(Ordering::Relaxed)
+}
+
+/// Encode a checkpoint.
+pub fn encode(c: &Checkpoint) -> Result<Vec<u8>> {
+    let mut out = MAGIC.to_vec();
+    out.extend(postcard::to_stdvec(c).context("cannot encode the checkpoint")?);
+    Ok(out)
+}
+
+/// Write `c` to `dir/checkpoint.bin` now (atomically, outside the run's output set).
+pub fn write(dir: &Path, c: &Checkpoint) -> Result<PathBuf> {
+    let p = dir.join(FILE);
+    crate::io::write_now(&p, &encode(c)?)?;
+    Ok(p)
+}
+
+/// Read the checkpoint at `path` and check that it belongs to the run `run_sha256` and to this
+/// riedel: an error naming the file and what differs otherwise.
+pub fn read(path: &Path, run_sha256: &str) -> Result<Checkpoint> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    decode(&bytes, run_sha256).with_context(|| format!("{}", path.display()))
+}
+
+/// [`read`] on bytes.
+pub fn decode(bytes: &[u8], run_sha256: &str) -> Result<Checkpoint> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        bail!("not a riedel checkpoint (no RIEDELCK header)");
+    }
+    let c: Checkpoint = postcard::from_bytes(&bytes[MAGIC.len()..])
+        .map_err(|e| anyhow::anyhow!("damaged checkpoint: {e}"))?;
+    if c.format != FORMAT {
+        bail!(
+            "checkpoint format {} is not this riedel's ({FORMAT})",
+            c.format
+        );
+    }
+    let ours = env!("CARGO_PKG_VERSION");
+    if c.riedel_version != ours {
+        bail!(
+            "written by riedel {}, this is riedel {ours}: a checkpoint continues only on the engine that wrote it",
+            c.riedel_version
+        );
+    }
+    if c.run_sha256 != run_sha256 {
+        bail!(
+            "belongs to another run (config, seed or generator): its hash is {}, this run's is {run_sha256}",
+            c.run_sha256
+        );
+    }
+    if c.progress.is_empty() && c.state.drive_start_s.is_some() {
+        bail!("damaged checkpoint: the drive started but no progress row is stored");
+    }
+    Ok(c)
+}

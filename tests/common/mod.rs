@@ -1,0 +1,68 @@
+//! Helpers shared by the integration tests that drive the `riedel` binary.
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A shear box of a few thousand spheres that runs in seconds (5 diameters across T).
+pub const TINY_BOX: &str = r#"
+[packing.shear_box]
+length_m = 300.0
+width_over_length = 0.5
+t_ref_over_length = 0.2
+diameters_across_t = 5
+seed = 3
+[experiment]
+kind = "shear_box"
+mode = "pss"
+offset_m = 0.2
+settle_steps = 200
+progress_every_m = 0.05
+"#;
+
+/// The binary, with the environment that could change its behaviour removed.
+pub fn command(dir: &Path, args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_riedel"));
+    c.args(args)
+        .current_dir(dir)
+        .env_remove("RAYON_NUM_THREADS")
+        .env_remove("SLURM_ARRAY_JOB_ID")
+        .env_remove("SLURM_ARRAY_TASK_ID");
+    c
+}
+
+/// Run the binary in `dir` and wait.
+pub fn riedel(dir: &Path, args: &[&str]) -> Output {
+    command(dir, args).output().unwrap()
+}
+
+/// Assert success; (stdout, stderr).
+pub fn ok(out: Output) -> (String, String) {
+    let (o, e) = (
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    );
+    assert!(out.status.success(), "{o}\n{e}");
+    (o, e)
+}
+
+/// Every file under `dir` (relative path → bytes), sorted.
+pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack: Vec<PathBuf> = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(rd) = fs::read_dir(&d) else { continue };
+        for e in rd {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                out.insert(rel, fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
