@@ -1,5 +1,7 @@
 //! Issue 12: every reader answers arbitrary bytes and arbitrary mutations of the shipped files
-//! with `Ok` or an error naming the file — never a panic, never a hang.
+//! with `Ok` or an error naming the file — never a panic, never a hang. (Checkpoints, binary,
+//! are fed arbitrary bytes with and without their header; a damaged real one is refused in
+//! tests/resume.rs.)
 //!
 //! A short budget runs in `cargo test` (32 cases per reader and input kind); a long one with
 //! `PROPTEST_CASES=10000 cargo test --test fuzz`.
@@ -107,6 +109,10 @@ fn all_readers(bytes: &[u8]) -> Result<(), TestCaseError> {
     // the TOML config and the fit JSON carry no file name of their own: Ok or Err, no panic
     let _ = riedel::cli::sim::SimConfig::from_toml_str(&text);
     let _ = serde_json::from_slice::<riedel::fit::FitResult>(bytes);
+    // a checkpoint is binary: Ok or Err, no panic, with and without its header
+    use riedel::cli::sim::checkpoint::decode;
+    let _ = decode(bytes, "x");
+    let _ = decode(&[b"RIEDELCK".as_slice(), bytes].concat(), "x");
     Ok(())
 }
 

@@ -7,7 +7,7 @@
 # settle, then the halves move at ±v along y (pure strike-slip, v = 0.1 m/s) up to the offset.
 #
 # Run from the repository root:
-#   riedel pack sims/yade/tiny_box.toml --out tests/fixtures/yade/packing.csv
+#   riedel pack sims/yade/yade_box.toml --out tests/fixtures/yade/packing.csv
 #   OFFSET=0.2 yade -n -x sims/yade/shear_box_jcfpm.py
 # Writes sims/out/yade_shear_box/{cracks_shear_box.txt, summary.json}. The committed fixture
 # tests/fixtures/yade/ is that output (see its README).

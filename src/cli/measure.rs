@@ -60,7 +60,7 @@ pub struct MeasureArgs {
     pub origin_y_m: f64,
     /// --yade: the box in riedel's frame, `XMIN,XMAX,YMIN,YMAX` [m] (default: the cracks'
     /// extent); the wall margins are taken from it.
-    #[arg(long, value_delimiter = ',', num_args = 4, allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub box_m: Option<Vec<f64>>,
     /// Measure the cracks formed up to this offset [m] (run directories; default: the run's own).
     #[arg(long)]
@@ -262,7 +262,8 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
         }
         let (lo, hi) = match &a.box_m {
             Some(b) => {
-                if !(b.iter().all(|v| v.is_finite()) && b[0] < b[1] && b[2] < b[3]) {
+                if !(b.len() == 4 && b.iter().all(|v| v.is_finite()) && b[0] < b[1] && b[2] < b[3])
+                {
                     bail!(
                         "--box-m = {}: must be XMIN,XMAX,YMIN,YMAX with XMIN < XMAX and YMIN < YMAX [m]",
                         b.iter()

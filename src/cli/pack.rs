@@ -59,12 +59,7 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let stem = args
-        .out
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| "packing".into());
-    let set = crate::io::OutputSet::begin(&format!("pack_{stem}"), &[dir])?;
+    crate::io::check_writable(&[dir])?;
     if let Some(seed) = args.seed {
         match (&mut cfg.packing.generate, &mut cfg.packing.shear_box) {
             (Some(s), _) => s.seed = seed,
@@ -109,7 +104,6 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
     let seconds = t0.elapsed().as_secs_f64();
     write_string_atomic(&args.out, &packing::to_csv(&loaded.packing))
         .with_context(|| format!("cannot write {}", args.out.display()))?;
-    set.commit(serde_json::json!({ "config": args.config.display().to_string() }))?;
     let n = loaded.packing.radius.len();
     println!("packing:   {}", loaded.origin);
     println!("written:   {}", args.out.display());

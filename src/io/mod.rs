@@ -5,7 +5,7 @@
 
 pub mod set;
 
-pub use set::{OutputSet, recover, staged};
+pub use set::{OutputSet, check_writable, recover, staged};
 
 use std::fs;
 use std::io::Write;

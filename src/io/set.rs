@@ -364,6 +364,26 @@ impl Drop for OutputSet {
     }
 }
 
+/// Create the folders `dirs` and check that a file can be written and renamed in each (a
+/// probe file, removed at once): for a command whose single output is atomic by itself, the
+/// check an [`OutputSet`] makes at its start, before any work.
+pub fn check_writable(dirs: &[&Path]) -> Result<()> {
+    for d in dirs {
+        fs::create_dir_all(d)
+            .with_context(|| format!("cannot create output folder {}", d.display()))?;
+        let probe = d.join(format!(".riedel-probe-{}", std::process::id()));
+        fs::write(&probe, b"")
+            .with_context(|| format!("output folder {} is not writable", d.display()))?;
+        let moved = d.join(format!(".riedel-probe-{}-moved", std::process::id()));
+        let r = fs::rename(&probe, &moved);
+        fs::remove_file(&probe).ok();
+        fs::remove_file(&moved).ok();
+        r.with_context(|| format!("cannot rename files in output folder {}", d.display()))?;
+        remove_stale_temporaries(d);
+    }
+    Ok(())
+}
+
 /// Where a write to `path` goes: its staging copy when an open set covers it (the innermost
 /// such set records it), else `path` itself.
 pub(crate) fn route(path: &Path) -> Result<PathBuf> {
