@@ -102,7 +102,17 @@ fn compare_outputs(a: &Path, b: &Path) -> String {
     if fa != fb {
         return format!("the reports differ in their files: {fa:?} vs {fb:?}");
     }
-    let mut all: Vec<PathBuf> = fa.iter().map(|p| Path::new("rep").join(p)).collect();
+    // A manifest records the command line (a local sweep, or `--collect`): not compared.
+    let mut all: Vec<PathBuf> = fa
+        .iter()
+        .filter(|p| {
+            !p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("manifest_")
+        })
+        .map(|p| Path::new("rep").join(p))
+        .collect();
     all.push("points.csv".into());
     for p in &all {
         let (x, y) = (fs::read(a.join(p)), fs::read(b.join(p)));

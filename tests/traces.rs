@@ -1107,7 +1107,13 @@ fn failed_run_keeps_earlier_outputs_and_options_work() {
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
-    assert_eq!(left.len(), 4, "no temporary left: {left:?}");
+    // the four outputs and the set's manifest, no temporary or staging file
+    assert_eq!(left.len(), 5, "no temporary left: {left:?}");
+    assert!(
+        left.iter().any(|f| f == "manifest_traces.json")
+            && !left.iter().any(|f| f.to_string_lossy().starts_with('.')),
+        "{left:?}"
+    );
 }
 
 /// A fault mapped in two pieces, given out of order and one reversed: `--one-fault` orders and

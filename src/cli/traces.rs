@@ -351,15 +351,11 @@ fn write_staged(files: &[(PathBuf, &str)]) -> Result<Vec<PathBuf>> {
             dirs.push(d);
         }
     }
-    let Some((first, _)) = files.first() else {
+    if files.is_empty() {
         return Ok(Vec::new());
-    };
-    let stem = first
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| "traces".into());
+    }
     let targets: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
-    let set = crate::io::OutputSet::begin(&format!("traces_{stem}"), &targets)?;
+    let set = crate::io::OutputSet::begin("traces", &targets)?;
     for (p, text) in files {
         crate::io::write_string_atomic(p, text)?;
     }
