@@ -291,3 +291,80 @@ fn resume_refuses_another_config_a_damaged_checkpoint_and_none() {
     );
     assert!(String::from_utf8_lossy(&e.stderr).contains("not a riedel checkpoint"));
 }
+
+#[test]
+fn sigterm_checkpoints_and_exits_143() {
+    let d = project(0.6);
+    let child = start_and_wait_for_checkpoint(d.path(), "b", "2", "40", Duration::ZERO);
+    let pid = child.id().to_string();
+    assert!(
+        std::process::Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{err}");
+    assert!(err.contains("SIGTERM") && err.contains("--resume"), "{err}");
+    assert!(d.path().join("b/checkpoint.bin").exists());
+}
+
+#[test]
+fn a_sweep_run_again_continues_a_killed_run_from_its_checkpoint() {
+    let d = project(0.4);
+    let sweep = |root: &str, extra: &[&str]| {
+        let mut a = vec![
+            "sweep",
+            "box.toml",
+            "--seeds",
+            "1",
+            "--out-root",
+            root,
+            "--reports",
+            "rep",
+            "--no-dataset",
+            "--threads",
+            "2",
+        ];
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let args_of = |v: &[String]| v.to_vec();
+    let reference = args_of(&sweep("ref", &["--quiet"]));
+    ok(riedel(
+        d.path(),
+        &reference.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    let killed = sweep("runs", &["--checkpoint-every-steps", "25", "--quiet"]);
+    let mut child = command(
+        d.path(),
+        &killed.iter().map(String::as_str).collect::<Vec<_>>(),
+    )
+    .spawn()
+    .unwrap();
+    let ck = d.path().join("runs/box/seed1/checkpoint.bin");
+    let t0 = Instant::now();
+    while !ck.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before a checkpoint"
+        );
+        assert!(t0.elapsed() < Duration::from_secs(300));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let again = sweep("runs", &[]);
+    let (_, e) = ok(riedel(
+        d.path(),
+        &again.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    assert!(e.contains("continuing from"), "{e}");
+    same(
+        &comparable(&d.path().join("runs/box/seed1")),
+        &comparable(&d.path().join("ref/box/seed1")),
+        "the sweep's resumed run",
+    );
+}

@@ -102,7 +102,7 @@ pub fn main() -> ExitCode {
             }
             if let Some(i) = e.downcast_ref::<sim::checkpoint::Interrupted>() {
                 eprintln!("riedel: {i}");
-                return ExitCode::from(sim::checkpoint::EXIT_INTERRUPTED);
+                return ExitCode::from(i.exit_code());
             }
             eprintln!("riedel: error: {e:#}");
             ExitCode::from(1)

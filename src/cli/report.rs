@@ -59,9 +59,13 @@ fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
     let out_root = a.root.join("sims/out/quick");
     // Always simulated again (force): the report shows what this build of the engine gives.
     let runs = plan(&configs, None, &out_root)?;
-    let swept = with_threads(a.threads, || sweep(&runs, false, true, &g))??;
+    let checkpoints = super::sim::checkpoint::Policy {
+        resume: super::sim::checkpoint::Resume::IfPresent,
+        ..Default::default()
+    };
+    let swept = with_threads(a.threads, || sweep(&runs, false, true, &checkpoints, &g))??;
     let quick = reports.join("dem_quick");
-    let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
+    let table2 = crate::dataset::table2();
     let runs: Vec<_> = swept.iter().map(|s| s.run.clone()).collect();
     write_tables(&runs, &table2, DEFAULT_POISSON, &quick)?;
     copy_topviews(&swept, &quick)?;
@@ -186,7 +190,7 @@ fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
     write_string_atomic(&fits_dir.join("d_fixed.json"), &text)?;
 
     // 3. The paper's own DEM points alone (Table 2), the reference the others are read against.
-    let table2 = super::data::load_one(&a.root.join(super::data::TABLE2))?;
+    let table2 = crate::dataset::table2();
     let base = with_threads(a.threads, || {
         fit_with_bootstrap(&table2, &all_free, &boot, g)
     })??;

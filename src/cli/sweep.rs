@@ -53,6 +53,13 @@ pub struct SweepArgs {
     /// Simulate every run again, even those whose folder holds a finished run of the same config.
     #[arg(long, conflicts_with = "measure_only")]
     pub force: bool,
+    /// Seconds of wall time between checkpoints of each run (0: none on time); a run killed or
+    /// interrupted continues from its checkpoint when the sweep is run again.
+    #[arg(long, default_value_t = sim::checkpoint::DEFAULT_EVERY_S)]
+    pub checkpoint_every_s: f64,
+    /// Also checkpoint every N steps.
+    #[arg(long)]
+    pub checkpoint_every_steps: Option<u64>,
     /// Print the runs (id, state, folder) and do nothing else.
     #[arg(long)]
     pub list: bool,
@@ -479,6 +486,7 @@ pub fn sweep(
     runs: &[PlannedRun],
     measure_only: bool,
     force: bool,
+    checkpoints: &sim::checkpoint::Policy,
     g: &Global,
 ) -> Result<Vec<Swept>> {
     let mut swept = Vec::new();
@@ -535,7 +543,7 @@ pub fn sweep(
             // A run killed or interrupted earlier continues from its checkpoint.
             let policy = sim::checkpoint::Policy {
                 resume: sim::checkpoint::Resume::IfPresent,
-                ..Default::default()
+                ..*checkpoints
             };
             match sim::run_loaded(&r.config, &cfg, r.seed, &name, &r.out, None, &policy, g) {
                 Ok(Outcome::ShearBox(s)) => {
@@ -672,7 +680,7 @@ pub fn write_sweep_outputs(
 ) -> Result<Vec<DemRun>> {
     let runs: Vec<DemRun> = swept.iter().map(|s| s.run.clone()).collect();
     let means = aggregate_realizations(&runs);
-    let table2 = super::data::load_one(Path::new(super::data::TABLE2))?;
+    let table2 = crate::dataset::table2(); // built in: a sweep runs from any folder
     write_tables(&means, &table2, nu, reports)?;
     let mut pts = table2_points(&table2);
     pts.extend(means.iter().filter_map(|m| {
@@ -916,6 +924,12 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     if a.slurm {
         return write_slurm(&a, &runs, &g);
     }
+    let checkpoints = sim::checkpoint::Policy {
+        every_s: a.checkpoint_every_s,
+        every_steps: a.checkpoint_every_steps,
+        resume: sim::checkpoint::Resume::IfPresent,
+    };
+    checkpoints.validate()?;
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(n) = a.threads {
@@ -949,7 +963,7 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
             hostname(),
             pool.current_num_threads()
         ));
-        pool.install(|| sweep(std::slice::from_ref(r), false, true, &g))?;
+        pool.install(|| sweep(std::slice::from_ref(r), false, true, &checkpoints, &g))?;
         return Ok(());
     }
     let dataset = (!a.no_dataset).then_some(a.dataset.as_path());
@@ -975,7 +989,15 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     let mut targets = vec![a.reports.as_path()];
     targets.extend(ds_dir);
     let set = OutputSet::begin("sweep", &targets)?;
-    let swept = pool.install(|| sweep(&todo, a.measure_only || a.collect, a.force, &g))?;
+    let swept = pool.install(|| {
+        sweep(
+            &todo,
+            a.measure_only || a.collect,
+            a.force,
+            &checkpoints,
+            &g,
+        )
+    })?;
     copy_topviews(&swept, &a.reports.join("dem_standard"))?;
     let means = write_sweep_outputs(&swept, a.poisson, &a.reports, dataset, &g)?;
     set.commit(serde_json::json!({ "runs": swept.len() }))?;

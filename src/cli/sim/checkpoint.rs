@@ -1,6 +1,6 @@
 //! Checkpoints of shear-box runs: `checkpoint.bin` in the run's folder, written atomically
 //! every `--checkpoint-every-s` seconds (and `--checkpoint-every-steps` steps), and on Ctrl-C
-//! (SIGINT), after which the run exits with status 130. `riedel sim CONFIG --out DIR --resume`
+//! (SIGINT) or SIGTERM, after which the run exits with status 130 (143 for SIGTERM). `riedel sim CONFIG --out DIR --resume`
 //! (and `riedel sweep`, always) continues from it; the run then ends with the same files, byte
 //! for byte, as one never interrupted (summary.json's wall and CPU times aside). A checkpoint
 //! of another config, seed, generator or riedel version is refused.
@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
@@ -96,10 +96,12 @@ impl Policy {
     }
 }
 
-/// A run stopped by Ctrl-C after writing its checkpoint (exit status 130).
+/// A run stopped by Ctrl-C (SIGINT) or SIGTERM after writing its checkpoint (exit status
+/// 128 + the signal: 130 or 143).
 #[derive(Debug, thiserror::Error)]
 #[error(
-    "interrupted at step {step}; checkpoint written to {}: continue with `riedel sim {config} --out {out} --resume` (or run the same sweep again)",
+    "interrupted ({}) at step {step}; checkpoint written to {}: continue with `riedel sim {config} --out {out} --resume` (or run the same sweep again)",
+    if *signal == SIGTERM { "SIGTERM" } else { "Ctrl-C" },
     path.display()
 )]
 pub struct Interrupted {
@@ -111,34 +113,63 @@ pub struct Interrupted {
     pub config: String,
     /// The run folder, as given.
     pub out: String,
+    /// The signal that stopped it.
+    pub signal: i32,
 }
 
-/// Exit status of an interrupted run (128 + SIGINT, as shells report it).
+impl Interrupted {
+    /// 128 + the signal, as shells report a process ended by it.
+    pub fn exit_code(&self) -> u8 {
+        (128 + self.signal).clamp(0, 255) as u8
+    }
+}
+
+pub use signal_hook::consts::{SIGINT, SIGTERM};
+
+/// Exit status of a run stopped by Ctrl-C (128 + SIGINT).
 pub const EXIT_INTERRUPTED: u8 = 130;
 
-/// The flag that Ctrl-C raises. The first SIGINT sets it (the run stops at the next step
-/// boundary, writes its checkpoint, exits 130); a second one while it is set ends the process
-/// at once with status 130.
-pub fn interrupt_flag() -> Arc<AtomicBool> {
-    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
-    FLAG.get_or_init(|| {
-        let f = Arc::new(AtomicBool::new(false));
-        use signal_hook::consts::SIGINT;
-        // Order matters: the conditional shutdown sees the flag before this SIGINT sets it.
-        let _ = signal_hook::flag::register_conditional_shutdown(
-            SIGINT,
-            EXIT_INTERRUPTED as i32,
-            f.clone(),
-        );
-        let _ = signal_hook::flag::register(SIGINT, f.clone());
-        f
-    })
-    .clone()
+/// The signal that asked the run to stop, 0 while none did.
+pub struct StopRequest {
+    flag: Arc<AtomicBool>,
+    which: Arc<AtomicUsize>,
 }
 
-/// Whether Ctrl-C was pressed (without registering the handler).
-pub fn interrupted(flag: &AtomicBool) -> bool {
-    flag.load(Ordering::Relaxed)
+impl StopRequest {
+    /// Whether a stop was asked.
+    pub fn asked(&self) -> bool {
+        self.flag.load(Ordering::Relaxed)
+    }
+
+    /// The signal (SIGINT or SIGTERM) that asked it.
+    pub fn signal(&self) -> i32 {
+        match self.which.load(Ordering::Relaxed) {
+            0 => SIGINT,
+            s => s as i32,
+        }
+    }
+}
+
+/// The stop request that Ctrl-C (SIGINT) and SIGTERM (Slurm's `scancel`, a time limit) raise.
+/// The first signal sets it (the run stops at the next step boundary, writes its checkpoint and
+/// exits 128 + the signal); a second one while it is set ends the process at once.
+pub fn stop_request() -> StopRequest {
+    static FLAGS: OnceLock<(Arc<AtomicBool>, Arc<AtomicUsize>)> = OnceLock::new();
+    let (flag, which) = FLAGS.get_or_init(|| {
+        let f = Arc::new(AtomicBool::new(false));
+        let w = Arc::new(AtomicUsize::new(0));
+        for sig in [SIGINT, SIGTERM] {
+            // Order matters: the conditional shutdown sees the flag before this signal sets it.
+            let _ = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, f.clone());
+            let _ = signal_hook::flag::register_usize(sig, w.clone(), sig as usize);
+            let _ = signal_hook::flag::register(sig, f.clone());
+        }
+        (f, w)
+    });
+    StopRequest {
+        flag: flag.clone(),
+        which: which.clone(),
+    }
 }
 
 /// Encode a checkpoint.

@@ -577,7 +577,7 @@ pub fn run_and_write(
             c.state.offset_m
         ));
     }
-    let flag = checkpoint::interrupt_flag();
+    let stop_request = checkpoint::stop_request();
     let mut bar = None;
     let mut io_err: Option<anyhow::Error> = None;
     let mut interrupted_at: Option<u64> = None;
@@ -606,7 +606,7 @@ pub fn run_and_write(
                 io_err = Some(e.context("writing a VTK snapshot"));
                 return ControlFlow::Break(());
             }
-            let stop = checkpoint::interrupted(&flag);
+            let stop = stop_request.asked();
             let due = policy.every_steps.is_some_and(|n| sim.step % n == 0)
                 || (policy.every_s > 0.0 && last_ck.elapsed().as_secs_f64() >= policy.every_s);
             if stop || due {
@@ -644,6 +644,7 @@ pub fn run_and_write(
             path: ck_path,
             config: config.display().to_string(),
             out: out.display().to_string(),
+            signal: stop_request.signal(),
         }
         .into());
     }
