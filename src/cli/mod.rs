@@ -24,6 +24,10 @@ pub struct Cli {
     /// Suppress progress bars and informational messages.
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// When stderr is not a terminal (a batch log), print a plain progress line every this
+    /// many seconds (0: never).
+    #[arg(long, global = true, default_value_t = 60.0)]
+    pub progress_every_s: f64,
     #[command(subcommand)]
     command: Command,
 }
@@ -55,6 +59,8 @@ enum Command {
 pub struct Global {
     /// No progress bars, no informational messages.
     pub quiet: bool,
+    /// Interval of the plain progress lines written when stderr is not a terminal [s] (0: none).
+    pub progress_every_s: f64,
 }
 
 impl Global {
@@ -63,12 +69,65 @@ impl Global {
         !self.quiet && std::io::stderr().is_terminal()
     }
 
+    /// Whether to write plain progress lines: not quiet, stderr not a terminal, an interval > 0.
+    pub fn log_progress(&self) -> bool {
+        !self.quiet && self.progress_every_s > 0.0 && !std::io::stderr().is_terminal()
+    }
+
     /// Print an informational line on stderr unless quiet.
     pub fn info(&self, msg: impl AsRef<str>) {
         if !self.quiet {
             eprintln!("{}", msg.as_ref());
         }
     }
+}
+
+/// Plain progress lines for batch logs: [`LogProgress::due`] is true once every
+/// `Global::progress_every_s` seconds when [`Global::log_progress`] holds.
+pub struct LogProgress {
+    every_s: f64,
+    start: std::time::Instant,
+    last: std::time::Instant,
+}
+
+impl LogProgress {
+    /// Start now; never due unless `g` asks for log lines.
+    pub fn new(g: &Global) -> Self {
+        let now = std::time::Instant::now();
+        LogProgress {
+            every_s: if g.log_progress() {
+                g.progress_every_s
+            } else {
+                f64::INFINITY
+            },
+            start: now,
+            last: now,
+        }
+    }
+
+    /// Whether a line is due now (and, if so, the next one in `every_s`).
+    pub fn due(&mut self) -> bool {
+        if self.last.elapsed().as_secs_f64() >= self.every_s {
+            self.last = std::time::Instant::now();
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Seconds since the start [s].
+    pub fn elapsed_s(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+/// `h:mm:ss` of a duration [s].
+pub fn hms(s: f64) -> String {
+    if !s.is_finite() || s < 0.0 {
+        return "?".into();
+    }
+    let t = s.round() as u64;
+    format!("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
 }
 
 /// Parse the command line, run, print errors as `error: …`; exit 0 on success, 1 on error,
@@ -82,7 +141,17 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    let g = Global { quiet: cli.quiet };
+    if !(cli.progress_every_s.is_finite() && cli.progress_every_s >= 0.0) {
+        eprintln!(
+            "riedel: error: --progress-every-s = {} must be a number of seconds >= 0",
+            cli.progress_every_s
+        );
+        return ExitCode::from(2);
+    }
+    let g = Global {
+        quiet: cli.quiet,
+        progress_every_s: cli.progress_every_s,
+    };
     let res = match cli.command {
         Command::Fit(a) => fit::run(a, g),
         Command::Report(a) => report::run(a, g),

@@ -706,7 +706,25 @@ pub fn run_loaded(
     let mut targets = vec![out];
     targets.extend(ds_dir);
     let set = OutputSet::begin("sim", &targets)?;
-    let pk = load_packing(cfg, &base, Some(Path::new(CACHE_DIR)))?;
+    // A packing being generated says where it is, one line per stage of the generator.
+    let t0 = Instant::now();
+    let pk = load_packing_with(
+        cfg,
+        &base,
+        Some(Path::new(CACHE_DIR)),
+        &packing::Schedule::default(),
+        &mut |p: &packing::StageProgress| {
+            g.info(format!(
+                "{stem}: packing stage {} of {}: radii ×{:.4}, {} sweeps, largest overlap {:.2e} R ({:.1} s)",
+                p.stage,
+                p.n_stages,
+                p.factor,
+                p.sweeps,
+                p.max_overlap_rel,
+                t0.elapsed().as_secs_f64()
+            ))
+        },
+    )?;
     g.info(format!(
         "{}: {} spheres from {}",
         stem,

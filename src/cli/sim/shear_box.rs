@@ -584,8 +584,15 @@ pub fn run_and_write(
     let mut last_ck = std::time::Instant::now();
     let wall_before = resume.as_ref().map_or(0.0, |c| c.wall_s);
     let started = std::time::Instant::now();
-    let (mut summary, progress, cracks, sim) =
-        run_config_from(cfg, spec, &config.display().to_string(), pk, resume, |v| {
+    let mut log = crate::cli::LogProgress::new(g);
+    let mut first_step: Option<u64> = None;
+    let (mut summary, progress, cracks, sim) = run_config_from(
+        cfg,
+        spec,
+        &config.display().to_string(),
+        pk,
+        resume,
+        |v| {
             let sim = v.sim;
             if bar.is_none() {
                 let dt = sim.params.dt_s;
@@ -601,6 +608,30 @@ pub fn run_and_write(
                     "offset {:.3} m  cracks {} tensile / {} shear",
                     v.offset_m, sim.cracks_tensile, sim.cracks_shear
                 ));
+            }
+            let first = *first_step.get_or_insert(sim.step);
+            if log.due() {
+                let dt = sim.params.dt_s;
+                let total =
+                    spec.settle_steps + (spec.offset_m / (2.0 * spec.speed_m_s * dt)).ceil() as u64;
+                let done = sim.step.saturating_sub(first) as f64;
+                let left = total.saturating_sub(sim.step) as f64;
+                let eta = if done > 0.0 {
+                    log.elapsed_s() * left / done
+                } else {
+                    f64::NAN
+                };
+                eprintln!(
+                    "{stem}: step {}/{total} ({:.0} %), offset {:.4} of {:.4} m, cracks {} tensile / {} shear, elapsed {}, eta {}",
+                    sim.step,
+                    100.0 * sim.step as f64 / total.max(1) as f64,
+                    v.offset_m,
+                    spec.offset_m,
+                    sim.cracks_tensile,
+                    sim.cracks_shear,
+                    crate::cli::hms(log.elapsed_s()),
+                    crate::cli::hms(eta)
+                );
             }
             if let Err(e) = super::periodic_vtk(cfg, out, sim) {
                 io_err = Some(e.context("writing a VTK snapshot"));
@@ -631,7 +662,8 @@ pub fn run_and_write(
                 return ControlFlow::Break(());
             }
             ControlFlow::Continue(())
-        })?;
+        },
+    )?;
     if let Some(Some(b)) = &bar {
         b.finish_and_clear();
     }
