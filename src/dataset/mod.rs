@@ -80,17 +80,7 @@ pub enum Method {
     Synthetic,
 }
 
-/// Loading mode of the strike-slip system.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    /// Pure strike-slip.
-    Pss,
-    /// Transtension (divergent).
-    Transtension,
-    /// Transpression (convergent).
-    Transpression,
-}
+pub use crate::mode::Mode;
 
 macro_rules! text_enum {
     ($t:ty { $($v:ident = $s:literal),* $(,)? }) => {
@@ -116,7 +106,6 @@ macro_rules! text_enum {
 }
 text_enum!(Material { Dem = "dem", Clay = "clay", Sand = "sand", Walnut = "walnut", Gypsum = "gypsum", Plexiglas = "plexiglas", Other = "other" });
 text_enum!(Method { Table = "table", Digitised = "digitised", Simulated = "simulated", Synthetic = "synthetic" });
-text_enum!(Mode { Pss = "pss", Transtension = "transtension", Transpression = "transpression" });
 
 /// One validated measurement. Angles in radians.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

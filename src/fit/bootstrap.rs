@@ -12,6 +12,7 @@
 //!                        ε_k drawn from the main fit's centred residuals × √(n/(n − p))
 //! ```
 
+pub use crate::stats::{quantile_select, quantile_sorted};
 use rand::Rng as _;
 use rayon::prelude::*;
 
@@ -52,40 +53,12 @@ pub fn omega_grid_deg() -> Vec<f64> {
     (1..180).map(|i| i as f64 * 0.5).collect()
 }
 
-/// Quantile `q` ∈ [0, 1] of sorted data, linear interpolation (Hyndman & Fan type 7).
-pub fn quantile_sorted(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let h = (v.len() - 1) as f64 * q;
-    let lo = h.floor() as usize;
-    let hi = h.ceil() as usize;
-    v[lo] + (h - lo as f64) * (v[hi] - v[lo])
-}
-
 /// The point indices case resampling draws for replicate `index` of a bootstrap seeded `seed` on
 /// `n` points: the replicate's first `n` draws from `rng::stream(seed, index)`. For comparisons
 /// with other solvers on the same resamples (benches/fit_scipy.py).
 pub fn case_indices(seed: u64, index: usize, n: usize) -> Vec<usize> {
     let mut r = rng::stream(seed, index as u64);
     (0..n).map(|_| r.random_range(0..n)).collect()
-}
-
-/// Quantile `q` ∈ [0, 1] of unsorted data, as [`quantile_sorted`] would give on the sorted data
-/// (type 7), by selection instead of a full sort (O(n)). Reorders `v`.
-pub fn quantile_select(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let h = (v.len() - 1) as f64 * q;
-    let lo = h.floor() as usize;
-    let (_, x_lo, right) = v.select_nth_unstable_by(lo, f64::total_cmp);
-    let x_lo = *x_lo;
-    if h == lo as f64 || right.is_empty() {
-        return x_lo;
-    }
-    let x_hi = right.iter().copied().min_by(f64::total_cmp).unwrap_or(x_lo);
-    x_lo + (h - lo as f64) * (x_hi - x_lo)
 }
 
 /// Run the bootstrap of `main` (the fit of `set` with `opts`). `on_done` is called after each

@@ -221,18 +221,7 @@ pub fn band(
 /// `xs` must be non-empty and free of NaN.
 pub fn quantiles(xs: &mut [f64]) -> Quantiles {
     assert!(!xs.is_empty(), "quantiles of an empty sample");
-    let n = xs.len();
-    let q = QUANTILE_LEVELS.map(|p| {
-        let h = (n - 1) as f64 * p;
-        let k = h.floor() as usize;
-        let (_, &mut lo, rest) = xs.select_nth_unstable_by(k, f64::total_cmp);
-        if k + 1 < n {
-            let hi = rest.iter().copied().fold(f64::INFINITY, f64::min);
-            lo + (h - k as f64) * (hi - lo)
-        } else {
-            lo
-        }
-    });
+    let q = QUANTILE_LEVELS.map(|p| crate::stats::quantile_select(xs, p));
     Quantiles {
         p2_5: q[0],
         p16: q[1],

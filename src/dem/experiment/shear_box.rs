@@ -24,7 +24,6 @@ use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dataset::Mode;
 use crate::dem::cracks::CrackEvent;
 use crate::dem::error::{DemError, positive};
 use crate::dem::math::V3;
@@ -36,6 +35,7 @@ use crate::dem::measure::{
 use crate::dem::packing::{self, GenerateReport, GenerateSpec, Packing};
 use crate::dem::particles::GroupMotion;
 use crate::dem::step::Sim;
+use crate::mode::Mode;
 
 /// Settings of the shear-box drive (the `[experiment]` table with `kind = "shear_box"`, less the
 /// box geometry, which comes from the packing).
