@@ -20,8 +20,10 @@ pub const PAPER_CATALOGUE_CSV: &str = include_str!("../../datasets/catalogue.csv
 /// embedded at build time.
 pub const PAPER_ESTIMATES_CSV: &str = include_str!("../../datasets/independent_estimates.csv");
 
-/// Columns every catalogue must have (empty cells are allowed where the distribution does not use them).
-pub const REQUIRED_COLUMNS: [&str; 15] = [
+/// The columns of a catalogue in the order riedel writes them (`riedel traces
+/// --catalogue-out`): the [`REQUIRED_COLUMNS`] with the [`DISTRIBUTION_COLUMNS`] after their
+/// `_dist` column.
+pub const CATALOGUE_COLUMNS: [&str; 15] = [
     "id",
     "body",
     "name",
@@ -37,6 +39,31 @@ pub const REQUIRED_COLUMNS: [&str; 15] = [
     "omega_mean_deg",
     "omega_sd_deg",
     "source",
+];
+
+/// Columns every catalogue must have.
+pub const REQUIRED_COLUMNS: [&str; 7] = [
+    "id",
+    "body",
+    "name",
+    "measured",
+    "spacing_dist",
+    "omega_dist",
+    "source",
+];
+
+/// The parameters of the spacing and angle distributions: a column may be left out when no row
+/// uses it (a uniform distribution needs `_lo` and `_hi`, a normal one `_mean` and `_sd`); a row
+/// that needs a missing one is an error naming the row, the line and the column.
+pub const DISTRIBUTION_COLUMNS: [&str; 8] = [
+    "spacing_lo_m",
+    "spacing_hi_m",
+    "spacing_mean_m",
+    "spacing_sd_m",
+    "omega_lo_deg",
+    "omega_hi_deg",
+    "omega_mean_deg",
+    "omega_sd_deg",
 ];
 
 /// Columns a catalogue may have; absent means empty (`interval_rule` defaults to `box`).
@@ -366,6 +393,12 @@ impl Row<'_> {
     }
 
     fn num(&self, col: &str) -> Result<f64, InversionError> {
+        if !self.cols.contains_key(col) {
+            return Err(self.err(
+                col,
+                "this row needs the column, which the header does not have (add it)",
+            ));
+        }
         self.opt_num(col)?
             .ok_or_else(|| self.err(col, "must not be empty"))
     }
@@ -684,6 +717,37 @@ impl Catalogue {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn distribution_columns_no_row_uses_may_be_left_out() {
+        // Uniform spacing and angle only: no _mean/_sd columns, no optional columns at all.
+        let text = "id,body,name,measured,spacing_dist,spacing_lo_m,spacing_hi_m,omega_dist,omega_lo_deg,omega_hi_deg,source\n\
+                    f1,earth,My fault,riedel_spacing,uniform,900,1100,uniform,20,25,my map\n";
+        let c = Catalogue::parse(text, "mine.csv").unwrap();
+        assert_eq!(
+            c.systems[0].spacing,
+            Dist::Uniform {
+                lo: 900.0,
+                hi: 1100.0
+            }
+        );
+        // A row that needs a column the header lacks: named with its line.
+        let text = "id,body,name,measured,spacing_dist,spacing_mean_m,omega_dist,omega_lo_deg,omega_hi_deg,source\n\
+                    f1,earth,My fault,riedel_spacing,normal,1000,uniform,20,25,my map\n";
+        let e = Catalogue::parse(text, "mine.csv").unwrap_err().to_string();
+        assert!(
+            e.contains("mine.csv")
+                && e.contains("spacing_sd_m")
+                && e.contains("line 2")
+                && e.contains("header"),
+            "{e}"
+        );
+        // A required column missing: named.
+        let text = "id,body,name,measured,spacing_dist,spacing_lo_m,spacing_hi_m,omega_dist,omega_lo_deg,omega_hi_deg\n\
+                    f1,earth,My fault,riedel_spacing,uniform,900,1100,uniform,20,25\n";
+        let e = Catalogue::parse(text, "mine.csv").unwrap_err().to_string();
+        assert!(e.contains("source"), "{e}");
+    }
 
     #[test]
     fn paper_catalogue_loads() {

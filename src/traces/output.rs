@@ -9,7 +9,7 @@ use super::Stats;
 use super::echelon::EchelonMeasurement;
 use super::frame::{Frame, Surface};
 use super::segmented::SegmentedMeasurement;
-use crate::inversion::catalogue::REQUIRED_COLUMNS;
+use crate::inversion::catalogue::CATALOGUE_COLUMNS;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -820,10 +820,10 @@ pub fn segmented_row(
     ))
 }
 
-/// The catalogue CSV of some rows (header: the required columns, then `location`,
+/// The catalogue CSV of some rows (header: the catalogue columns, then `location`,
 /// `interval_rule`, `section`, `notes`, `centre_lon_deg`, `centre_lat_deg`).
 pub fn catalogue_csv(rows: &[CatalogueRow]) -> String {
-    let mut header: Vec<&str> = REQUIRED_COLUMNS.to_vec();
+    let mut header: Vec<&str> = CATALOGUE_COLUMNS.to_vec();
     header.extend([
         "location",
         "interval_rule",
