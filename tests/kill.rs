@@ -309,3 +309,42 @@ fn an_unwritable_output_folder_fails_before_any_work() {
     );
     assert!(t0.elapsed() < Duration::from_secs(60));
 }
+
+#[test]
+fn a_fit_whose_reports_folder_cannot_be_written_leaves_the_old_fit() {
+    let d = tempfile::tempdir().unwrap();
+    let args = |reports: &str, seed: &str| {
+        vec![
+            "fit".to_string(),
+            "--data".into(),
+            "table2".into(),
+            "--bootstrap".into(),
+            "200".into(),
+            "--seed".into(),
+            seed.into(),
+            "--out".into(),
+            "fits/x.json".into(),
+            "--reports".into(),
+            reports.into(),
+            "--quiet".into(),
+        ]
+    };
+    let a1 = args("reports", "1");
+    ok(riedel(
+        d.path(),
+        &a1.iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    let before = files(&d.path().join("fits"));
+    // A plain file where the reports folder of the second fit should be.
+    fs::write(d.path().join("blocked"), "a file").unwrap();
+    let a2 = args("blocked/reports", "2");
+    let e = riedel(d.path(), &a2.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(e.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("blocked"));
+    assert_eq!(
+        files(&d.path().join("fits")),
+        before,
+        "the old fit was touched"
+    );
+    assert!(leftovers(d.path()).is_empty(), "{:?}", leftovers(d.path()));
+}
