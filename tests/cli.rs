@@ -289,7 +289,9 @@ cracks_parquet = "always"
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        serde_json::from_str(&fs::read_to_string(run.join("measure.json")).unwrap()).unwrap()
+        // into the run's measure/ subfolder: the run's own files stay as it wrote them
+        serde_json::from_str(&fs::read_to_string(run.join("measure/measure.json")).unwrap())
+            .unwrap()
     };
     let m = measure_at_0_2();
     assert!((m["at_offset_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);

@@ -5,8 +5,9 @@
 //! riedel measure sims/out/table2/PSS_Tref --at-offset-m 0.5 --link-m 12
 //! riedel measure --yade cracks_box.txt --top-z-m 100 --thickness-m 100 --out sims/out/yade_box
 //! ```
-//! Writes `measure.json` (the measurement, its stability check) and `topview.svg` in the run's
-//! directory (or `--out`).
+//! Writes `measure.json` (the measurement, its stability check) and `topview.svg` into the run's
+//! `measure/` subfolder (so that the run's own `topview.svg` and series stay as the run wrote
+//! them), or into `--out`.
 
 use std::path::{Path, PathBuf};
 
@@ -77,7 +78,7 @@ pub struct MeasureArgs {
     /// Top-slab depth [m] (overrides the options).
     #[arg(long)]
     pub slab_m: Option<f64>,
-    /// Output directory (default: the run directory, or the Yade file's directory).
+    /// Output directory (default: RUN/measure/, or the Yade file's directory).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write the fitted fractures as maps for `riedel traces` (box frame, metres):
@@ -192,7 +193,7 @@ fn num(v: &serde_json::Value, path: &[&str], file: &Path) -> Result<f64> {
 pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
     let out = match (&a.out, &a.run, &a.yade) {
         (Some(o), _, _) => o.clone(),
-        (None, Some(r), _) => r.clone(),
+        (None, Some(r), _) => r.join("measure"),
         (None, None, Some(y)) => y
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -338,7 +339,7 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
         let opts = options(&a, None)?;
         let m = shear_box::measure_run(&cracks, layer, start, speed, at, &opts)?;
         if a.series {
-            let out = a.out.clone().unwrap_or(dir.clone());
+            let out = a.out.clone().unwrap_or(dir.join("measure"));
             let offsets = super::sim::shear_box::progress_offsets(dir)?;
             let series = shear_box::measure_series(&cracks, layer, start, speed, &offsets, &opts)?;
             let view = |k: usize| {
@@ -384,7 +385,7 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
             layer,
             m,
             (lo, hi),
-            a.out.clone().unwrap_or(dir.clone()),
+            a.out.clone().unwrap_or(dir.join("measure")),
         )
     };
     write_string_atomic(
