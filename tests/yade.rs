@@ -223,6 +223,31 @@ fn bad_yade_options_are_refused() {
     );
     assert_eq!(e.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&e.stderr).contains("--box-m"));
+    // A DBSCAN option with the spectral method: measured, with a warning that it is ignored.
+    let w = riedel(
+        d.path(),
+        &[
+            "measure",
+            "--yade",
+            &f,
+            "--top-z-m",
+            "60",
+            "--thickness-m",
+            "60",
+            "--link-m",
+            "10",
+            "--until-iter",
+            "600",
+            "--out",
+            "w",
+        ],
+    );
+    let err = String::from_utf8_lossy(&w.stderr);
+    assert!(w.status.success(), "{err}");
+    assert!(
+        err.contains("warning: --link-m") && err.contains("ignores"),
+        "{err}"
+    );
     let e = riedel(d.path(), &["measure", "--until-iter", "5"]);
     assert_eq!(e.status.code(), Some(2), "--until-iter without --yade");
     let e = riedel(

@@ -174,6 +174,18 @@ fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureO
         o.slab_m = Some(s);
     }
     o.validate()?;
+    if o.method == crate::dem::measure::MeasureMethod::Spectral {
+        for (given, flag) in [
+            (a.link_m.is_some(), "--link-m"),
+            (a.min_points.is_some(), "--min-points"),
+        ] {
+            if given {
+                eprintln!(
+                    "riedel: warning: {flag} is a DBSCAN setting; the method here is `spectral`, which ignores it (set `method = \"dbscan\"` in the [measure] table of --options to use it)"
+                );
+            }
+        }
+    }
     Ok(o)
 }
 
