@@ -193,14 +193,13 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     }
 }
 
-/// Print a one-screen summary of a fit.
-pub fn print_summary(fit: &FitResult, g: Global) {
-    if g.quiet {
-        return;
-    }
+/// Print a fit's results on stdout (the parameters, their standard errors and bootstrap
+/// intervals) and its warnings on stderr — both even with `--quiet`, as `riedel invert` does:
+/// results and warnings are not progress messages.
+pub fn print_summary(fit: &FitResult, _g: Global) {
     let p = fit.params.to_array();
     let se = fit.stderr.to_array();
-    eprintln!(
+    println!(
         "fit of {} points: rss {:.6}, rmse {:.4}, R² {:.3}, {} after {} iterations",
         fit.n_points,
         fit.rss,
@@ -215,7 +214,7 @@ pub fn print_summary(fit: &FitResult, g: Global) {
     );
     for k in 0..4 {
         let ci = fit.bootstrap.as_ref().map(|b| b.ci95.to_array()[k]);
-        eprintln!(
+        println!(
             "  {} = {:>10.4}  ± {:<10}  95% CI {}",
             PARAM_NAMES[k],
             p[k],

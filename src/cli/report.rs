@@ -166,7 +166,9 @@ fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
     // 1. The default refit: all four parameters free, from the published constants.
     let all_free = FitOptions::default();
     let main = with_threads(a.threads, || fit_with_bootstrap(&set, &all_free, &boot, g))??;
-    print_summary(&main, g);
+    if !g.quiet {
+        print_summary(&main, g);
+    }
     let edge_title = if main.at_edge {
         " — AT THE EDGE (a step)"
     } else {
@@ -345,7 +347,7 @@ fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
         }
         let paths = write_invert_outputs(&results, &dir)?;
         if !g.quiet {
-            eprintln!(
+            println!(
                 "thickness with law `{}`:\n{}",
                 law.label(),
                 summary_table(&results)
