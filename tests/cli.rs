@@ -249,7 +249,14 @@ cracks_parquet = "always"
     fs::write(d.path().join("sims/TT_20.toml"), cfg).unwrap();
     let out = riedel(
         d.path(),
-        &["sim", "sims/TT_20.toml", "--out", "runs/TT_20", "--quiet"],
+        &[
+            "sim",
+            "sims/TT_20.toml",
+            "--out",
+            "runs/TT_20",
+            "--add-to-dataset",
+            "--quiet",
+        ],
     );
     assert!(
         out.status.success(),
@@ -271,7 +278,8 @@ cracks_parquet = "always"
         serde_json::from_str(&fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
     assert_eq!(j["spec"]["mode"], "transtension");
     assert!(j["measurement"]["at_offset_m"].as_f64().unwrap() >= 0.3);
-    // a point reaches the dataset only with a complete, stable measurement
+    // a point reaches the dataset only when asked (--add-to-dataset), with a complete, stable
+    // measurement
     let ds = d.path().join("datasets/dem_generated.csv");
     assert_eq!(
         ds.exists(),

@@ -48,7 +48,6 @@ fn a_batch_log_gets_plain_progress_lines_and_packing_stages() {
             "box.toml",
             "--out",
             "b",
-            "--no-dataset",
             "--progress-every-s",
             "0.05",
             "--quiet",
@@ -57,6 +56,11 @@ fn a_batch_log_gets_plain_progress_lines_and_packing_stages() {
     assert!(
         !e.contains(": step ") && !e.contains("packing stage"),
         "{e}"
+    );
+    // No dataset is written unless --add-to-dataset asks for it.
+    assert!(
+        !d.path().join("datasets").exists(),
+        "a dataset was written unasked"
     );
     let bad = riedel(d.path(), &["sim", "box.toml", "--progress-every-s=-1"]);
     assert_eq!(bad.status.code(), Some(2));

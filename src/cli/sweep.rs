@@ -66,12 +66,18 @@ pub struct SweepArgs {
     /// Where the comparison tables, Figure 7 and its points go (top views: REPORTS/dem_standard/).
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
-    /// Dataset file the configs' points go to (one row per config: the mean over its stable
-    /// realizations).
-    #[arg(long, default_value = sim::GENERATED_DATASET)]
-    pub dataset: PathBuf,
-    /// Do not add the points to any dataset.
-    #[arg(long)]
+    /// Add the configs' points to a dataset file (one row per config: the mean over its
+    /// realizations, replacing the row of the same id); FILE defaults to
+    /// datasets/dem_generated.csv, the file `riedel fit` and `riedel report` read. Without this
+    /// flag no dataset is written.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = sim::GENERATED_DATASET)]
+    pub add_to_dataset: Option<PathBuf>,
+    /// Old spelling of `--add-to-dataset FILE` (kept for one release).
+    #[arg(long, hide = true, conflicts_with = "add_to_dataset")]
+    pub dataset: Option<PathBuf>,
+    /// Old flag: no dataset is written unless --add-to-dataset is given (kept for one release;
+    /// does nothing).
+    #[arg(long, hide = true)]
     pub no_dataset: bool,
     /// Poisson's ratio for Equation 7 and Pollard's curve [-] (the paper gives none).
     #[arg(long, default_value_t = DEFAULT_POISSON)]
@@ -966,7 +972,11 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
         pool.install(|| sweep(std::slice::from_ref(r), false, true, &checkpoints, &g))?;
         return Ok(());
     }
-    let dataset = (!a.no_dataset).then_some(a.dataset.as_path());
+    let dataset = a
+        .add_to_dataset
+        .as_deref()
+        .or(a.dataset.as_deref())
+        .filter(|_| !a.no_dataset);
     let (todo, missing): (Vec<PlannedRun>, Vec<String>) = if a.collect {
         let mut todo = Vec::new();
         let mut missing = Vec::new();

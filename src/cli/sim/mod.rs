@@ -72,12 +72,17 @@ pub struct SimArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Dataset file that a shear-box run adds its (ω, S/T) point to (replacing the row of the
-    /// same id).
-    #[arg(long, default_value = GENERATED_DATASET)]
-    pub dataset: PathBuf,
-    /// Do not add the point to any dataset.
-    #[arg(long)]
+    /// Add a shear-box run's (ω, S/T) point to a dataset file (replacing the row of the same
+    /// id); FILE defaults to datasets/dem_generated.csv, the file `riedel fit` and `riedel
+    /// report` read. Without this flag no dataset is written.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = GENERATED_DATASET)]
+    pub add_to_dataset: Option<PathBuf>,
+    /// Old spelling of `--add-to-dataset FILE` (kept for one release).
+    #[arg(long, hide = true, conflicts_with = "add_to_dataset")]
+    pub dataset: Option<PathBuf>,
+    /// Old flag: no dataset is written unless --add-to-dataset is given (kept for one release;
+    /// does nothing).
+    #[arg(long, hide = true)]
     pub no_dataset: bool,
     /// Continue a shear-box run from the checkpoint in its output folder (`checkpoint.bin`,
     /// written every --checkpoint-every-s and on Ctrl-C); it ends as the uninterrupted run would.
@@ -639,7 +644,11 @@ pub fn run(args: SimArgs, g: Global) -> Result<()> {
         }
         b.build().context("cannot start the thread pool")?
     };
-    let dataset = (!args.no_dataset).then_some(args.dataset.as_path());
+    let dataset = args
+        .add_to_dataset
+        .as_deref()
+        .or(args.dataset.as_deref())
+        .filter(|_| !args.no_dataset);
     let policy = checkpoint::Policy {
         every_s: args.checkpoint_every_s,
         every_steps: args.checkpoint_every_steps,
