@@ -33,6 +33,7 @@ fn bench_band(c: &mut Criterion) {
         ensemble,
         omega_range_deg: None,
         at_edge: false,
+        converged: true,
     };
 
     let mut g = c.benchmark_group("band_mode_catalogue");

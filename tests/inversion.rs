@@ -383,6 +383,7 @@ fn a_law_with_no_positive_thickness_is_an_error_not_a_negative_value() {
         ensemble: vec![],
         omega_range_deg: None,
         at_edge: false,
+        converged: true,
     };
     let err =
         invert_catalogue(&Catalogue::paper(), &law, &BandOptions::new(10, 1).unwrap()).unwrap_err();
@@ -817,6 +818,7 @@ fn invert_each_keeps_the_systems_a_bad_law_can_invert() {
         ensemble: vec![],
         omega_range_deg: None,
         at_edge: false,
+        converged: true,
     };
     let cat = Catalogue::paper();
     let opts = BandOptions::new(2000, 1).unwrap();
@@ -837,4 +839,27 @@ fn invert_each_keeps_the_systems_a_bad_law_can_invert() {
         }
     }
     assert!(each.iter().any(|r| r.is_ok()) && each.iter().any(|r| r.is_err()));
+}
+
+/// A fit that did not converge warns wherever it is used to invert (issue 10, item 7: a
+/// degenerate law never silently drives an inversion table); a converged one inside its data's
+/// range does not.
+#[test]
+fn a_fit_that_did_not_converge_warns_on_every_inversion() {
+    let law = |converged| LawSource::Fit {
+        label: "fits/x.json".into(),
+        point: ArctanLaw::PUBLISHED,
+        ensemble: vec![],
+        omega_range_deg: Some([10.0, 50.0]),
+        at_edge: false,
+        converged,
+    };
+    let (lo, hi) = (20f64.to_radians(), 30f64.to_radians());
+    let w = law(false).warnings(lo, hi);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("fits/x.json") && w[0].contains("did not converge"),
+        "{w:?}"
+    );
+    assert!(law(true).warnings(lo, hi).is_empty());
 }

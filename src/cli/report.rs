@@ -169,10 +169,10 @@ fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
     if !g.quiet {
         print_summary(&main, g);
     }
-    let edge_title = if main.at_edge {
-        " — AT THE EDGE (a step)"
-    } else {
-        ""
+    let edge_title = match (main.at_edge, main.converged) {
+        (true, _) => " — AT THE EDGE (a step)",
+        (false, false) => " — NOT CONVERGED",
+        _ => "",
     };
     write_fit(
         &main,
@@ -438,19 +438,22 @@ pub fn notes(set: &EchelonSet, main: &FitResult, fixed: &FitResult) -> String {
         let _ = writeln!(s);
     }
     let _ = writeln!(s, "## Where the paper contradicts itself\n");
-    let mut tt: Vec<_> = set
-        .records
-        .iter()
-        .filter(|r| r.mode == Mode::Transtension)
-        .collect();
-    tt.sort_by(|a, b| a.mode_angle.total_cmp(&b.mode_angle));
-    if tt.len() >= 2 {
+    // The paper's own transtension rows (Table 2) against its text; this DEM's rows apart.
+    let dem = super::sim::shear_box::DEM_SOURCE;
+    let trend = |from_dem: bool| {
+        let mut tt: Vec<_> = set
+            .records
+            .iter()
+            .filter(|r| r.mode == Mode::Transtension && (r.source == dem) == from_dem)
+            .collect();
+        tt.sort_by(|a, b| a.mode_angle.total_cmp(&b.mode_angle));
         let rising = tt.windows(2).all(|w| w[1].omega >= w[0].omega);
+        let falling = tt.windows(2).all(|w| w[1].omega <= w[0].omega);
         let row = tt
             .iter()
             .map(|r| {
                 format!(
-                    "θ_D = {:.0}° → ω = {:.0}°, S/T = {:.2}",
+                    "θ_D = {:.0}° → ω = {:.1}°, S/T = {:.2}",
                     r.mode_angle.to_degrees(),
                     r.omega.to_degrees(),
                     r.s_over_t
@@ -458,15 +461,29 @@ pub fn notes(set: &EchelonSet, main: &FitResult, fixed: &FitResult) -> String {
             })
             .collect::<Vec<_>>()
             .join("; ");
+        let word = if rising {
+            "rise"
+        } else if falling {
+            "fall"
+        } else {
+            "do not change monotonically"
+        };
+        (tt.len(), row, word)
+    };
+    let (n_paper, row, word) = trend(false);
+    if n_paper >= 2 {
+        let (n_dem, dem_row, dem_word) = trend(true);
+        let ours = if n_dem >= 2 {
+            format!(
+                " This DEM's longer sets ({dem_row}; datasets/dem_generated.csv) {dem_word} with θ_D in ω."
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             s,
             "- Transtension: the text (Section 2.3.2) says ω and S \"decrease strongly\" as the divergence angle θ_D grows, \
-             while the data ({row}) {} with θ_D. The data are fitted as printed; the embedded DEM is to tell which reading holds.",
-            if rising {
-                "rise"
-            } else {
-                "do not rise monotonically"
-            }
+             while Table 2 ({row}) {word} with θ_D in ω. The data are fitted as printed.{ours}"
         );
     }
     let _ = writeln!(

@@ -151,6 +151,9 @@ pub enum LawSource {
         omega_range_deg: Option<[f64; 2]>,
         /// Whether the best fit is at the edge ([`FitResult::at_edge`]): inverting with it warns.
         at_edge: bool,
+        /// Whether the solver converged ([`FitResult::converged`]): inverting with a fit that
+        /// did not warns.
+        converged: bool,
     },
 }
 
@@ -181,11 +184,13 @@ impl LawSource {
             ensemble,
             omega_range_deg: fit.omega_range_deg,
             at_edge: fit.at_edge,
+            converged: fit.converged,
         })
     }
 
     /// Warnings about using this law on twist angles `omega_lo..=omega_hi` \[rad\]: the angles lie
-    /// (partly) outside the ω range of the fit's data, or the fit is at the edge (a step). Empty
+    /// (partly) outside the ω range of the fit's data, the fit did not converge, or it is at the
+    /// edge (a step). Empty
     /// for the published law, whose validity the paper states.
     pub fn warnings(&self, omega_lo: f64, omega_hi: f64) -> Vec<String> {
         let LawSource::Fit {
@@ -193,6 +198,7 @@ impl LawSource {
             point,
             omega_range_deg,
             at_edge,
+            converged,
             ..
         } = self
         else {
@@ -212,6 +218,11 @@ impl LawSource {
                     "{omega} lies outside the ω range of the data of fit `{label}` ({flo:.4}–{fhi:.4}°): the law is extrapolated there"
                 ));
             }
+        }
+        if !*converged {
+            w.push(format!(
+                "fit `{label}` did not converge: its parameters are where the solver stopped, not a minimum; read the band, not the interval"
+            ));
         }
         if *at_edge {
             w.push(format!(

@@ -176,12 +176,19 @@ fn draw<'a>(
                     style,
                 )))?;
             }
-            Fig8aSet::LongerSet => {
+            Fig8aSet::LongerSet if p.stable => {
                 chart.draw_series(std::iter::once(TriangleMarker::new(
                     (p.omega_deg, p.s_over_t),
                     7,
                     style,
                 )))?;
+            }
+            Fig8aSet::LongerSet => {
+                // plotters fills every TriangleMarker: a hollow one is drawn as its outline
+                let outline = vec![(0, -7), (6, 4), (-6, 4), (0, -7)];
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at((p.omega_deg, p.s_over_t)) + PathElement::new(outline, style),
+                ))?;
             }
         }
     }
