@@ -266,6 +266,48 @@ fn array_tasks_collect_to_the_bytes_of_a_local_sweep() {
 /// `running.json` of a live process: `running`, left out of the array and of a local sweep, and
 /// `--task` refuses it; of a process that is gone: `failed (stopped: ...)`, in the array;
 /// `failed.txt`: `failed (why)`. Out-of-range tasks are named.
+/// A run whose folder is gone (another machine, another session) is taken from the record the
+/// sweep kept in its reports (`run_<id>.json`, checked by the run hash), so the tables of a
+/// `--measure-only` sweep stay the same; a changed config's record is not used.
+#[test]
+fn measure_only_takes_a_run_without_folder_from_its_stored_record() {
+    let d = project();
+    ok(riedel(d.path(), &args("1-2", &["--quiet"])));
+    let rec = d.path().join("rep/dem_standard/run_PSS_Tref_seed1.json");
+    assert!(rec.exists(), "no run record");
+    let table = fs::read(d.path().join("rep/table2_dem_vs_paper.csv")).unwrap();
+    let real = fs::read(d.path().join("rep/realizations.csv")).unwrap();
+    fs::remove_dir_all(d.path().join("runs/PSS_Tref/seed1")).unwrap();
+    let (_, e) = ok(riedel(d.path(), &args("1-2", &["--measure-only"])));
+    assert!(e.contains("stored record"), "{e}");
+    assert_eq!(
+        fs::read(d.path().join("rep/table2_dem_vs_paper.csv")).unwrap(),
+        table
+    );
+    assert_eq!(
+        fs::read(d.path().join("rep/realizations.csv")).unwrap(),
+        real
+    );
+    // the copies of the run's series and top view stay in the reports
+    assert!(
+        d.path()
+            .join("rep/dem_standard/topview_PSS_Tref_seed1.svg")
+            .exists()
+    );
+    assert!(rec.exists());
+    // another config text: another run hash, the record is not used
+    fs::write(
+        d.path().join("sims/PSS_Tref.toml"),
+        format!("{TINY}\n# changed\n"),
+    )
+    .unwrap();
+    let (_, e) = ok(riedel(d.path(), &args("1-2", &["--measure-only"])));
+    assert!(
+        !e.contains("stored record") && e.contains("left out"),
+        "{e}"
+    );
+}
+
 #[test]
 fn running_and_failed_states_from_the_folders() {
     let d = project();

@@ -63,7 +63,9 @@ fn quick_dem(a: &ReportArgs, reports: &Path, g: Global) -> Result<EchelonSet> {
         resume: super::sim::checkpoint::Resume::IfPresent,
         ..Default::default()
     };
-    let swept = with_threads(a.threads, || sweep(&runs, false, true, &checkpoints, &g))??;
+    let swept = with_threads(a.threads, || {
+        sweep(&runs, false, true, &checkpoints, None, &g)
+    })??;
     let quick = reports.join("dem_quick");
     let table2 = crate::dataset::table2();
     let runs: Vec<_> = swept.iter().map(|s| s.run.clone()).collect();

@@ -485,14 +485,32 @@ pub struct Swept {
     pub record: Result<Record, String>,
 }
 
+/// A run's table row as the sweep's reports keep it (`run_<id>.json` beside its series and top
+/// views): a later `--measure-only` whose run folder is gone (another machine, another session)
+/// takes the row from here when the run's hash still matches.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunRecord {
+    /// The run's hash (config text, generator version, seed).
+    pub run_sha256: String,
+    /// The row (its `wall_s` is 0: host-dependent, not kept).
+    pub run: DemRun,
+}
+
+/// `run_<id>.json` of a run in a reports folder (`/` of the id as `_`).
+pub fn record_path(dir: &Path, id: &str) -> PathBuf {
+    dir.join(format!("run_{}.json", id.replace('/', "_")))
+}
+
 /// Run (or measure again) every planned run in the current thread pool. A run already done is
-/// only measured again, unless `force`; with `measure_only` nothing is simulated and runs with
-/// no finished result are left out (named on stderr).
+/// only measured again, unless `force`; with `measure_only` nothing is simulated, and a run with
+/// no finished result is taken from its record in `stored` (`run_<id>.json`, same run hash) or
+/// left out (named on stderr).
 pub fn sweep(
     runs: &[PlannedRun],
     measure_only: bool,
     force: bool,
     checkpoints: &sim::checkpoint::Policy,
+    stored: Option<&Path>,
     g: &Global,
 ) -> Result<Vec<Swept>> {
     let mut swept = Vec::new();
@@ -521,6 +539,31 @@ pub fn sweep(
             continue;
         }
         if measure_only && state == RunState::Pending {
+            let hash = sim::shear_box::run_sha256(&r.config, r.seed)?;
+            let rec = stored
+                .map(|d| record_path(d, &r.id))
+                .filter(|p| p.exists())
+                .map(|p| -> Result<RunRecord> {
+                    let text = std::fs::read_to_string(&p)
+                        .with_context(|| format!("cannot read {}", p.display()))?;
+                    serde_json::from_str(&text)
+                        .with_context(|| format!("{} is not a run record", p.display()))
+                })
+                .transpose()?;
+            if let Some(rec) = rec.filter(|x| x.run_sha256 == hash) {
+                g.info(format!(
+                    "[{}/{}] {}: no run folder; its stored record is used",
+                    k + 1,
+                    runs.len(),
+                    r.id
+                ));
+                swept.push(Swept {
+                    run: rec.run,
+                    record: Err("taken from the run's stored record".into()),
+                    plan: r.clone(),
+                });
+                continue;
+            }
             g.info(format!(
                 "[{}/{}] {}: no finished run in {} (left out)",
                 k + 1,
@@ -652,25 +695,52 @@ pub fn write_tables(runs: &[DemRun], table2: &EchelonSet, nu: f64, reports: &Pat
 
 /// Copy each run's `topview.svg` to `dir/topview_<id>.svg`, and its `topview_longer.svg` and
 /// `measure_series.csv` (when there) to `dir/topview_longer_<id>.svg` and
-/// `dir/measure_series_<id>.csv` (`/` in the id becomes `_`).
+/// `dir/measure_series_<id>.csv` (`/` in the id becomes `_`), and write its record
+/// `dir/run_<id>.json` ([`RunRecord`]). A run taken from its record (no run folder) keeps the
+/// copies already in `dir`.
 pub fn copy_topviews(swept: &[Swept], dir: &Path) -> Result<()> {
     for s in swept {
-        let p = s.plan.out.join("topview.svg");
-        let svg =
-            std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
         let name = s.plan.id.replace('/', "_");
-        write_string_atomic(&dir.join(format!("topview_{name}.svg")), &svg)?;
-        for (file, to) in [
-            ("topview_longer.svg", format!("topview_longer_{name}.svg")),
-            ("measure_series.csv", format!("measure_series_{name}.csv")),
+        for (file, to, required) in [
+            ("topview.svg", format!("topview_{name}.svg"), true),
+            (
+                "topview_longer.svg",
+                format!("topview_longer_{name}.svg"),
+                false,
+            ),
+            (
+                "measure_series.csv",
+                format!("measure_series_{name}.csv"),
+                false,
+            ),
         ] {
-            let p = s.plan.out.join(file);
+            let from_run = s.plan.out.join(file);
+            let kept = dir.join(&to);
+            let p = if from_run.exists() { from_run } else { kept };
             if p.exists() {
                 let text = std::fs::read_to_string(&p)
                     .with_context(|| format!("cannot read {}", p.display()))?;
-                write_string_atomic(&dir.join(to), &text)?;
+                write_string_atomic(&dir.join(&to), &text)?;
+            } else if required {
+                bail!(
+                    "cannot read {}: no such file",
+                    s.plan.out.join(file).display()
+                );
             }
         }
+        // The wall time is the host's, not the run's: not kept, so that a record is the same
+        // bytes wherever the run was made (a Slurm array and a local sweep).
+        let rec = RunRecord {
+            run_sha256: sim::shear_box::run_sha256(&s.plan.config, s.plan.seed)?,
+            run: DemRun {
+                wall_s: 0.0,
+                ..s.run.clone()
+            },
+        };
+        write_string_atomic(
+            &record_path(dir, &s.plan.id),
+            &(serde_json::to_string_pretty(&rec)? + "\n"),
+        )?;
     }
     Ok(())
 }
@@ -969,7 +1039,7 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
             hostname(),
             pool.current_num_threads()
         ));
-        pool.install(|| sweep(std::slice::from_ref(r), false, true, &checkpoints, &g))?;
+        pool.install(|| sweep(std::slice::from_ref(r), false, true, &checkpoints, None, &g))?;
         return Ok(());
     }
     let dataset = a
@@ -1005,6 +1075,7 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
             a.measure_only || a.collect,
             a.force,
             &checkpoints,
+            Some(&a.reports.join("dem_standard")),
             &g,
         )
     })?;

@@ -1,12 +1,12 @@
 //! Shear-box runs against the paper: `table2_dem_vs_paper.csv` and the points of Figure 7.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::fig7::Fig7Point;
 use crate::dataset::{EchelonSet, Mode};
 
 /// What one shear-box run measured, as the tables need it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DemRun {
     /// Run id (the config's stem, e.g. `TT_20`, the paper's Table 2 id).
     pub id: String,
@@ -52,7 +52,7 @@ pub struct DemRun {
 }
 
 /// ω and S/T of the longer set of fractures at maturity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LongerSet {
     /// ω [deg] (magnitude).
     pub omega_deg: f64,
