@@ -1,5 +1,7 @@
 //! The `riedel` binary run in a temporary project directory.
 
+mod common;
+
 use std::fs;
 use std::path::Path;
 use std::process::Command;
@@ -367,20 +369,7 @@ cracks_parquet = "always"
 #[test]
 fn sweep_realizations_list_skip_and_force() {
     let d = project();
-    let cfg = r#"
-[packing.shear_box]
-length_m = 300.0
-width_over_length = 0.5
-t_ref_over_length = 0.2
-diameters_across_t = 5
-seed = 3
-[experiment]
-kind = "shear_box"
-mode = "pss"
-offset_m = 0.2
-settle_steps = 200
-progress_every_m = 0.05
-"#;
+    let cfg = common::TINY_BOX;
     fs::create_dir_all(d.path().join("sims")).unwrap();
     fs::write(d.path().join("sims/PSS_Tref.toml"), cfg).unwrap();
     let sweep = |extra: &[&str]| {

@@ -48,6 +48,14 @@ fn table2_fit() -> tempfile::TempDir {
         ],
     );
     ok(&out);
+    // Results on stdout (even with -q), warnings on stderr.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.starts_with("fit of 10 points: rss 0.632004"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("warning"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warning: "));
     d
 }
 

@@ -63,6 +63,17 @@ fn same(got: &BTreeMap<String, Vec<u8>>, want: &BTreeMap<String, Vec<u8>>, what:
     );
 }
 
+/// Send `sig` (`-INT`, `-TERM`) to a running child with kill(1).
+fn signal(child: &std::process::Child, sig: &str) {
+    let pid = child.id().to_string();
+    let ok = std::process::Command::new("kill")
+        .args([sig, &pid])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "kill {sig} {pid}");
+}
+
 fn no_staging_left(dir: &Path) {
     for e in fs::read_dir(dir).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
@@ -101,7 +112,13 @@ fn start_and_wait_for_checkpoint(
     .stderr(std::process::Stdio::piped())
     .spawn()
     .unwrap();
-    let ck = d.join(out).join("checkpoint.bin");
+    wait_for_checkpoint(&mut child, &d.join(out).join("checkpoint.bin"));
+    std::thread::sleep(extra);
+    child
+}
+
+/// Wait until `ck` exists; fail if the child ends first or after 300 s.
+fn wait_for_checkpoint(child: &mut std::process::Child, ck: &Path) {
     let t0 = Instant::now();
     while !ck.exists() {
         assert!(
@@ -111,8 +128,6 @@ fn start_and_wait_for_checkpoint(
         assert!(t0.elapsed() < Duration::from_secs(300), "no checkpoint");
         std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(extra);
-    child
 }
 
 #[test]
@@ -132,14 +147,7 @@ fn ctrl_c_checkpoints_exits_130_and_resume_matches_the_uninterrupted_run() {
         ],
     ));
     let child = start_and_wait_for_checkpoint(d.path(), "b", "2", "40", Duration::ZERO);
-    let pid = child.id().to_string();
-    assert!(
-        std::process::Command::new("kill")
-            .args(["-INT", &pid])
-            .status()
-            .unwrap()
-            .success()
-    );
+    signal(&child, "-INT");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{err}");
@@ -296,14 +304,7 @@ fn resume_refuses_another_config_a_damaged_checkpoint_and_none() {
 fn sigterm_checkpoints_and_exits_143() {
     let d = project(0.6);
     let child = start_and_wait_for_checkpoint(d.path(), "b", "2", "40", Duration::ZERO);
-    let pid = child.id().to_string();
-    assert!(
-        std::process::Command::new("kill")
-            .args(["-TERM", &pid])
-            .status()
-            .unwrap()
-            .success()
-    );
+    signal(&child, "-TERM");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{err}");
@@ -345,15 +346,7 @@ fn a_sweep_run_again_continues_a_killed_run_from_its_checkpoint() {
     .spawn()
     .unwrap();
     let ck = d.path().join("runs/box/seed1/checkpoint.bin");
-    let t0 = Instant::now();
-    while !ck.exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "ended before a checkpoint"
-        );
-        assert!(t0.elapsed() < Duration::from_secs(300));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_for_checkpoint(&mut child, &ck);
     child.kill().unwrap();
     child.wait().unwrap();
     let again = sweep("runs", &[]);

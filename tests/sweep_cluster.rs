@@ -7,20 +7,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const TINY: &str = r#"
-[packing.shear_box]
-length_m = 300.0
-width_over_length = 0.5
-t_ref_over_length = 0.2
-diameters_across_t = 5
-seed = 3
-[experiment]
-kind = "shear_box"
-mode = "pss"
-offset_m = 0.2
-settle_steps = 200
-progress_every_m = 0.05
-"#;
+mod common;
+
+use common::TINY_BOX as TINY;
 
 fn riedel(dir: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_riedel"))
@@ -71,8 +60,7 @@ fn args<'a>(seeds: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
         "runs",
         "--reports",
         "rep",
-        "--dataset",
-        "points.csv",
+        "--add-to-dataset=points.csv",
     ];
     v.extend_from_slice(extra);
     v

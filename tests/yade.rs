@@ -108,6 +108,24 @@ fn cut_by_iteration_and_cut_by_offset_select_the_same_cracks() {
     );
     assert!(expected > 100 && expected < rows(&text).len(), "{expected}");
     assert_eq!(by_iter["measurement"], by_offset["measurement"]);
+    // Yade's dt given explicitly: the same cut as the one read from the file's time/iter.
+    let by_dt = measure(
+        d.path(),
+        &fixture("cracks_shear_box.txt"),
+        &fixture_box(),
+        &[
+            "--drive-start-iter",
+            &i0.to_string(),
+            "--speed-m-s",
+            &v.to_string(),
+            "--at-offset-m",
+            &at.to_string(),
+            "--dt-s",
+            &dt.to_string(),
+        ],
+    );
+    assert_eq!(by_dt["n_cracks_until"], by_offset["n_cracks_until"]);
+    assert_eq!(by_dt["measurement"], by_offset["measurement"]);
     assert!((by_offset["at_offset_m"].as_f64().unwrap() - at).abs() < 1e-12);
 }
 

@@ -241,10 +241,7 @@ pub fn run(a: FitArgs, g: Global) -> Result<()> {
     let set = load_all(&paths)?;
     // The fit JSON, its replicates and the figure appear together, or not at all; the folders
     // are checked writable before the fit.
-    let fits_dir = match a.out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let fits_dir = crate::io::parent_dir(&a.out);
     let stem = a
         .out
         .file_stem()

@@ -206,11 +206,7 @@ pub fn run(a: MeasureArgs, g: Global) -> Result<()> {
     let out = match (&a.out, &a.run, &a.yade) {
         (Some(o), _, _) => o.clone(),
         (None, Some(r), _) => r.join("measure"),
-        (None, None, Some(y)) => y
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from(".")),
+        (None, None, Some(y)) => crate::io::parent_dir(y).to_path_buf(),
         _ => bail!("give a run directory or --yade FILE"),
     };
     let set = crate::io::OutputSet::begin_update("measure", &[&out])?;
@@ -304,7 +300,7 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
         let out = a
             .out
             .clone()
-            .unwrap_or_else(|| y.parent().map(Path::to_path_buf).unwrap_or_default());
+            .unwrap_or_else(|| crate::io::parent_dir(y).to_path_buf());
         (cracks, layer, m, (lo, hi), out)
     } else {
         let Some(dir) = &a.run else {

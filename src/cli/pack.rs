@@ -55,10 +55,7 @@ pub fn run(args: PackArgs, g: Global) -> Result<()> {
     };
     let mut cfg = load_config(&args.config)?;
     // The folder is created and checked writable before the packing is made.
-    let dir = match args.out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let dir = crate::io::parent_dir(&args.out);
     crate::io::check_writable(&[dir])?;
     if let Some(seed) = args.seed {
         match (&mut cfg.packing.generate, &mut cfg.packing.shear_box) {

@@ -67,10 +67,10 @@ pub struct SweepArgs {
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
     /// Add the configs' points to a dataset file (one row per config: the mean over its
-    /// realizations, replacing the row of the same id); FILE defaults to
+    /// realizations, replacing the row of the same id): `--add-to-dataset=FILE`, or alone for
     /// datasets/dem_generated.csv, the file `riedel fit` and `riedel report` read. Without this
     /// flag no dataset is written.
-    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = sim::GENERATED_DATASET)]
+    #[arg(long, value_name = "FILE", num_args = 0..=1, require_equals = true, default_missing_value = sim::GENERATED_DATASET)]
     pub add_to_dataset: Option<PathBuf>,
     /// Old spelling of `--add-to-dataset FILE` (kept for one release).
     #[arg(long, hide = true, conflicts_with = "add_to_dataset")]
@@ -1062,10 +1062,7 @@ pub fn run(a: SweepArgs, g: Global) -> Result<()> {
     };
     // The tables, figures and dataset rows appear together at the end (each run's own files
     // at the end of that run); the folders are checked writable before the first run.
-    let ds_dir = dataset.map(|d| match d.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    });
+    let ds_dir = dataset.map(crate::io::parent_dir);
     let mut targets = vec![a.reports.as_path()];
     targets.extend(ds_dir);
     let set = OutputSet::begin("sweep", &targets)?;

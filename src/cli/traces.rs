@@ -340,10 +340,7 @@ fn write_staged(files: &[(PathBuf, &str)]) -> Result<Vec<PathBuf>> {
             bail!("{} is a directory: cannot write a file there", p.display());
         }
     }
-    let dir_of = |p: &Path| match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir_of = |p: &Path| crate::io::parent_dir(p).to_path_buf();
     let mut dirs: Vec<PathBuf> = Vec::new();
     for (p, _) in files {
         let d = dir_of(p);

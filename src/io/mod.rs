@@ -13,6 +13,14 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
+/// The folder a file path lies in: its parent, or `.` for a bare file name.
+pub fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
 /// Write `bytes` to `path` atomically (temporary file in the same directory, then rename).
 /// Creates the parent directory when missing.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -36,10 +44,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Write `bytes` to `path` atomically now, outside any open output set (checkpoints, which
 /// must be on disk while the run goes on).
 pub fn write_now(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let dir = parent_dir(path);
     fs::create_dir_all(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))?;
     let file_name = path

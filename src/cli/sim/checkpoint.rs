@@ -126,9 +126,6 @@ impl Interrupted {
 
 pub use signal_hook::consts::{SIGINT, SIGTERM};
 
-/// Exit status of a run stopped by Ctrl-C (128 + SIGINT).
-pub const EXIT_INTERRUPTED: u8 = 130;
-
 /// The signal that asked the run to stop, 0 while none did.
 pub struct StopRequest {
     flag: Arc<AtomicBool>,

@@ -73,9 +73,9 @@ pub struct SimArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Add a shear-box run's (ω, S/T) point to a dataset file (replacing the row of the same
-    /// id); FILE defaults to datasets/dem_generated.csv, the file `riedel fit` and `riedel
+    /// id): `--add-to-dataset=FILE`, or alone for datasets/dem_generated.csv, the file `riedel fit` and `riedel
     /// report` read. Without this flag no dataset is written.
-    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = GENERATED_DATASET)]
+    #[arg(long, value_name = "FILE", num_args = 0..=1, require_equals = true, default_missing_value = GENERATED_DATASET)]
     pub add_to_dataset: Option<PathBuf>,
     /// Old spelling of `--add-to-dataset FILE` (kept for one release).
     #[arg(long, hide = true, conflicts_with = "add_to_dataset")]
@@ -708,10 +708,7 @@ pub fn run_loaded(
     let base = config.parent().map(Path::to_path_buf).unwrap_or_default();
     // The run's files (and the dataset row) appear together at the end or not at all; the
     // folders are created and checked writable before the packing is made.
-    let ds_dir = dataset.map(|d| match d.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    });
+    let ds_dir = dataset.map(crate::io::parent_dir);
     let mut targets = vec![out];
     targets.extend(ds_dir);
     let set = OutputSet::begin("sim", &targets)?;

@@ -449,10 +449,7 @@ pub fn remeasure(
     g: &Global,
 ) -> Result<ShearBoxSummary> {
     // The measurement's files replace their old versions in the run's set together.
-    let ds_dir = dataset.map(|d| match d.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    });
+    let ds_dir = dataset.map(crate::io::parent_dir);
     let mut targets = vec![out];
     targets.extend(ds_dir);
     let set = crate::io::OutputSet::begin_update("sim", &targets)?;
