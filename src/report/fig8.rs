@@ -33,8 +33,23 @@ fn draw<'a>(
 ) -> Result<(), Box<dyn std::error::Error + 'a>> {
     let root = SVGBackend::with_string(buf, (900, 620)).into_drawing_area();
     root.fill(&WHITE)?;
-    let x_max = 60.0;
-    let y_max = 4.0;
+    // The axes hold every point (a DEM point above S/T = 4 was drawn off the plot).
+    let top = set.records.iter().map(|r| r.s_over_t).fold(0.0, f64::max);
+    let right = set
+        .records
+        .iter()
+        .map(|r| r.omega.to_degrees())
+        .fold(0.0, f64::max);
+    let x_max = if right + 3.0 > 60.0 {
+        ((right + 3.0) / 10.0).ceil() * 10.0
+    } else {
+        60.0
+    };
+    let y_max = if top + 0.25 > 4.0 {
+        ((top + 0.25) * 2.0).ceil() / 2.0
+    } else {
+        4.0
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
         .margin(15)
@@ -188,4 +203,31 @@ fn draw<'a>(
     ))?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::{FitOptions, fit_set};
+
+    /// The y axis reaches past the highest point: a point at S/T = 4.6 gets the ticks up to 5.
+    #[test]
+    fn the_axes_hold_every_point() {
+        let mut set = crate::dataset::table2();
+        let fit = fit_set(&set, &FitOptions::default()).unwrap();
+        let ticks = |svg: &str| -> Vec<f64> {
+            let doc = svg.replace('\n', "");
+            doc.split("<text")
+                .filter_map(|t| t.split('>').nth(1))
+                .filter_map(|t| t.trim_end_matches("</text").trim().parse::<f64>().ok())
+                .collect()
+        };
+        let before = ticks(&fig8_svg(&set, &fit, "t").unwrap());
+        assert!(!before.contains(&4.5), "{before:?}");
+        let mut high = set.records[0].clone();
+        high.s_over_t = 4.6;
+        set.records.push(high);
+        let after = ticks(&fig8_svg(&set, &fit, "t").unwrap());
+        assert!(after.contains(&4.5) && after.contains(&5.0), "{after:?}");
+    }
 }
