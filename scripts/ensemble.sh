@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 R=${1:-target/release/riedel}
 OUT=sims/out/table2
-sweep() { "$R" sweep "$@" --out-root "$OUT" --reports "${REPORTS:-/tmp/riedel-ensemble-reports}"; }
+sweep() { "$R" sweep "$@" --out "$OUT" --reports "${REPORTS:-/tmp/riedel-ensemble-reports}"; }
 # 1. the three configurations with the fewest realizations so far, four packings each
 sweep sims/table2/TP_30.toml sims/table2/TT_10.toml sims/table2/TT_30.toml --seeds 1-4
 # 2. every Table 2 configuration on four packings
@@ -19,4 +19,4 @@ sweep sims/resolution/PSS_Tref_d20.toml sims/resolution/TT_20_d20.toml --seeds 1
 # Then the tables, figures and dataset rows (seconds):
 #   riedel sweep sims/table2/*.toml --seeds 1-4 --measure-only --add-to-dataset
 #   riedel sweep sims/table2/PSS_Tref.toml sims/table2/TT_20.toml sims/resolution/*.toml --seeds 1-4 \
-#       --measure-only --out-root sims/out/table2 --reports reports/dem_resolution
+#       --measure-only --out sims/out/table2 --reports reports/dem_resolution

@@ -44,6 +44,7 @@ pub mod inversion;
 pub mod io;
 pub mod law;
 pub mod mode;
+pub mod numbers;
 pub mod report;
 pub mod rng;
 pub mod stats;

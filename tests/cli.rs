@@ -50,7 +50,9 @@ fn fit_writes_json_replicates_and_figure() {
             "--seed",
             "7",
             "--out",
-            "fits/t.json",
+            "fits",
+            "--name",
+            "t",
             "--quiet",
         ],
     );
@@ -89,18 +91,27 @@ fn fit_writes_json_replicates_and_figure() {
 #[test]
 fn fit_is_identical_for_one_and_two_threads() {
     let d = project();
-    let run = |threads: &str, out: &str| {
+    let run = |threads: &str, name: &str| {
         let o = Command::new(env!("CARGO_BIN_EXE_riedel"))
-            .args(["fit", "--bootstrap", "300", "--quiet", "--out", out])
+            .args([
+                "fit",
+                "--bootstrap",
+                "300",
+                "--quiet",
+                "--out",
+                "fits",
+                "--name",
+                name,
+            ])
             .current_dir(d.path())
             .env("RAYON_NUM_THREADS", threads)
             .output()
             .unwrap();
         assert!(o.status.success());
-        fs::read_to_string(d.path().join(out)).unwrap()
+        fs::read_to_string(d.path().join(format!("fits/{name}.json"))).unwrap()
     };
-    let one = run("1", "fits/one.json");
-    let two = run("2", "fits/two.json");
+    let one = run("1", "one");
+    let two = run("2", "two");
     assert_eq!(one, two);
 }
 
@@ -116,6 +127,7 @@ fn report_writes_the_report_set() {
     for f in [
         "reports/fig8_fit.svg",
         "reports/fit_summary.csv",
+        "reports/fit_parameters.csv",
         "reports/notes.md",
         "fits/default.json",
         "fits/default_bootstrap.csv",
@@ -123,14 +135,23 @@ fn report_writes_the_report_set() {
         assert!(d.path().join(f).exists(), "{f} missing");
     }
     parse_svg(&d.path().join("reports/fig8_fit.svg"));
+    assert!(common::assert_figures_readable(&d.path().join("reports")) >= 3);
+    // Tidy: one row per fit in fit_summary.csv, one per (fit, parameter) in fit_parameters.csv.
     let summary = fs::read_to_string(d.path().join("reports/fit_summary.csv")).unwrap();
-    assert!(
-        summary
-            .lines()
-            .any(|l| l.starts_with("published,a,1.2,1.2"))
-    );
+    assert!(summary.starts_with("fit,n_points,rss,"), "{summary}");
+    let fits: Vec<&str> = summary
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    let mut unique = fits.clone();
+    unique.dedup();
+    assert_eq!(fits, unique, "a fit repeated in fit_summary.csv");
+    assert!(fits.contains(&"published") && fits.contains(&"all_free"));
+    let params = fs::read_to_string(d.path().join("reports/fit_parameters.csv")).unwrap();
+    assert!(params.lines().any(|l| l.starts_with("published,a,1.2,1.2")));
     assert_eq!(
-        summary
+        params
             .lines()
             .filter(|l| l.starts_with("all_free,"))
             .count(),
@@ -155,7 +176,9 @@ fn bad_input_fails_clearly_and_keeps_previous_outputs() {
                 "0",
                 "--quiet",
                 "--out",
-                "fits/keep.json"
+                "fits",
+                "--name",
+                "keep"
             ]
         )
         .status
@@ -167,12 +190,7 @@ fn bad_input_fails_clearly_and_keeps_previous_outputs() {
     let out = riedel(
         d.path(),
         &[
-            "fit",
-            "--data",
-            "bad.csv",
-            "--quiet",
-            "--out",
-            "fits/keep.json",
+            "fit", "--data", "bad.csv", "--quiet", "--out", "fits", "--name", "keep",
         ],
     );
     assert_eq!(out.status.code(), Some(1));
@@ -211,7 +229,16 @@ fn digitised_sidecar_is_picked_up_by_default() {
     .unwrap();
     let out = riedel(
         d.path(),
-        &["fit", "--bootstrap", "0", "--quiet", "--out", "fits/x.json"],
+        &[
+            "fit",
+            "--bootstrap",
+            "0",
+            "--quiet",
+            "--out",
+            "fits",
+            "--name",
+            "x",
+        ],
     );
     assert!(
         out.status.success(),
@@ -314,7 +341,7 @@ cracks_parquet = "always"
             "sweep",
             "sims/TT_20.toml",
             "--measure-only",
-            "--out-root",
+            "--out",
             "runs",
             "--reports",
             "rep",
@@ -335,9 +362,12 @@ cracks_parquet = "always"
             .lines()
             .nth(1)
             .unwrap()
-            .starts_with("TT_20,transtension,20.0,")
+            .starts_with("TT_20,transtension,20,")
     );
-    assert!(table.contains(",28.0,"));
+    let head: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    let paper_omega = head.iter().position(|h| *h == "paper_omega_deg").unwrap();
+    assert_eq!(row[paper_omega], "28", "{table}");
     parse_svg(&d.path().join("rep/fig7_twist_vs_kratio.svg"));
     parse_svg(&d.path().join("rep/dem_standard/topview_TT_20.svg"));
     // a changed drive is refused by --measure-only
@@ -352,7 +382,7 @@ cracks_parquet = "always"
             "sweep",
             "sims/TT_20.toml",
             "--measure-only",
-            "--out-root",
+            "--out",
             "runs",
             "--reports",
             "rep",
@@ -378,7 +408,7 @@ fn sweep_realizations_list_skip_and_force() {
             "sims/PSS_Tref.toml",
             "--seeds",
             "1-2",
-            "--out-root",
+            "--out",
             "runs",
             "--reports",
             "rep",
@@ -422,6 +452,9 @@ fn sweep_realizations_list_skip_and_force() {
     assert_eq!(col("realizations"), "2");
     assert_eq!(col("seed"), "");
     parse_svg(&d.path().join("rep/dem_standard/topview_PSS_Tref_seed2.svg"));
+    // Every figure the sweep wrote (top views, Figures 7 and 8-a, the runs' own) is readable:
+    // no text on another, none off the canvas.
+    assert!(common::assert_figures_readable(d.path()) >= 6);
     let listed = String::from_utf8(sweep(&["--list"]).stdout).unwrap();
     assert_eq!(listed.matches(",done,").count(), 2, "{listed}");
     let again = String::from_utf8(sweep(&[]).stderr).unwrap();

@@ -42,7 +42,9 @@ fn table2_fit() -> tempfile::TempDir {
             "--threads",
             "2",
             "--out",
-            "fits/t2.json",
+            "fits",
+            "--name",
+            "t2",
             "--reports",
             "r",
         ],
@@ -88,7 +90,9 @@ fn fit_table2_built_in_works_outside_the_repository() {
             "--bootstrap",
             "0",
             "--out",
-            "fits/default.json",
+            "fits",
+            "--name",
+            "default",
             "--reports",
             "r",
         ],
@@ -106,7 +110,7 @@ fn thickness_warns_when_omega_is_outside_the_fit_data() {
         d.path(),
         &[
             "thickness",
-            "--spacing",
+            "--spacing-m",
             "5330",
             "--omega-deg",
             "15:18",
@@ -131,7 +135,7 @@ fn thickness_warns_when_omega_is_outside_the_fit_data() {
             d.path(),
             &[
                 "thickness",
-                "--spacing",
+                "--spacing-m",
                 "5330",
                 "--omega-deg",
                 omega,
@@ -156,7 +160,7 @@ fn thickness_warns_when_omega_is_outside_the_fit_data() {
     // The published law has no data range of ours to leave.
     let out = riedel(
         d.path(),
-        &["thickness", "--spacing", "5330", "--omega-deg", "15:18"],
+        &["thickness", "--spacing-m", "5330", "--omega-deg", "15:18"],
     );
     ok(&out);
     assert!(
@@ -174,11 +178,11 @@ fn invert_marks_the_systems_outside_the_fit_data() {
         &[
             "-q",
             "invert",
-            "--fit",
+            "--law",
             "fits/t2.json",
             "--samples",
             "2000",
-            "--out-dir",
+            "--out",
             "o",
         ],
     );
@@ -244,7 +248,9 @@ fn an_edge_fit_is_flagged_and_every_inversion_with_it_warns() {
             "--bootstrap",
             "20",
             "--out",
-            "step.json",
+            ".",
+            "--name",
+            "step",
             "--reports",
             "r",
         ],
@@ -270,7 +276,7 @@ fn an_edge_fit_is_flagged_and_every_inversion_with_it_warns() {
         d.path(),
         &[
             "thickness",
-            "--spacing",
+            "--spacing-m",
             "2500",
             "--omega-deg",
             "40",
@@ -298,11 +304,11 @@ fn an_edge_fit_is_flagged_and_every_inversion_with_it_warns() {
         &[
             "-q",
             "invert",
-            "--fit",
+            "--law",
             "step.json",
             "--samples",
             "500",
-            "--out-dir",
+            "--out",
             "o",
         ],
     );

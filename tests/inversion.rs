@@ -525,7 +525,7 @@ fn cli_thickness_json() {
         dir.path(),
         &[
             "thickness",
-            "--spacing",
+            "--spacing-m",
             "5330",
             "--omega-deg",
             "15:18",
@@ -547,18 +547,48 @@ fn cli_thickness_json() {
         dir.path(),
         &[
             "thickness",
-            "--spacing",
+            "--spacing-km",
             "3:4",
             "--omega-deg",
             "22",
-            "--unit",
-            "km",
             "--json",
         ],
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!((v["thickness_min"].as_f64().unwrap() - 2.1119).abs() < 1e-4);
     assert_eq!(v["unit"], "km");
+
+    // The old form (--spacing with --unit) still works for one release, says so on stderr, and
+    // prints the same; both spacing flags at once are a usage error.
+    let old = riedel(
+        dir.path(),
+        &[
+            "thickness",
+            "--spacing",
+            "3:4",
+            "--unit",
+            "km",
+            "--omega-deg",
+            "22",
+            "--json",
+        ],
+    );
+    assert!(old.status.success());
+    assert_eq!(old.stdout, out.stdout);
+    assert!(String::from_utf8_lossy(&old.stderr).contains("deprecated"));
+    let both = riedel(
+        dir.path(),
+        &[
+            "thickness",
+            "--spacing-m",
+            "3",
+            "--spacing-km",
+            "3",
+            "--omega-deg",
+            "22",
+        ],
+    );
+    assert_eq!(both.status.code(), Some(2));
 
     // A fit with a bootstrap adds quantiles.
     let fit = dir.path().join("fit.json");
@@ -571,7 +601,7 @@ fn cli_thickness_json() {
         dir.path(),
         &[
             "thickness",
-            "--spacing",
+            "--spacing-m",
             "3000",
             "--omega-deg",
             "22",
@@ -598,20 +628,23 @@ fn cli_thickness_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     for (args, msg) in [
         (
-            ["--spacing", "5330", "--omega-deg", "95"],
+            ["--spacing-m", "5330", "--omega-deg", "95"],
             "95° is outside (0°, 90°)",
         ),
         (
-            ["--spacing", "5330", "--omega-deg", "0:10"],
+            ["--spacing-m", "5330", "--omega-deg", "0:10"],
             "0° is outside (0°, 90°)",
         ),
         (
-            ["--spacing", "0", "--omega-deg", "10"],
+            ["--spacing-m", "0", "--omega-deg", "10"],
             "spacing must be > 0",
         ),
-        (["--spacing", "5:3", "--omega-deg", "10"], "reversed range"),
         (
-            ["--spacing", "abc", "--omega-deg", "10"],
+            ["--spacing-m", "5:3", "--omega-deg", "10"],
+            "reversed range",
+        ),
+        (
+            ["--spacing-m", "abc", "--omega-deg", "10"],
             "`abc` is not a number",
         ),
     ] {
@@ -660,7 +693,16 @@ fn cli_invert_writes_the_reports() {
         "{mem:?}"
     );
     assert_eq!(&mem[col("interval_lo_m")], "56025.3");
-    assert!(mem[col("independent_estimates")].contains("Andrews-Hanna"));
+    // The independent estimates are a table of their own (one row per estimate).
+    let est = std::fs::read_to_string(reports.join("thickness_estimates.csv")).unwrap();
+    assert!(est.starts_with("system_id,quantity,lo_m,hi_m,source,overlaps_band95\n"));
+    let mem_est: Vec<&str> = est.lines().filter(|l| l.starts_with("memnonia,")).collect();
+    assert!(!mem_est.is_empty() && mem_est.iter().any(|l| l.contains("Andrews-Hanna")));
+    let n_est: usize = rows
+        .iter()
+        .map(|r| r[col("n_estimates")].parse::<usize>().unwrap())
+        .sum();
+    assert_eq!(est.lines().count() - 1, n_est);
     for r in &rows {
         let lo: f64 = r[col("band_p2_5_m")].parse().unwrap();
         let hi: f64 = r[col("band_p97_5_m")].parse().unwrap();
@@ -669,9 +711,24 @@ fn cli_invert_writes_the_reports() {
 
     let t3 = std::fs::read_to_string(reports.join("table3_reproduction.csv")).unwrap();
     assert_eq!(t3.lines().count(), 7, "{t3}");
+    // Metres, like every length of the reports; the paper's printed km kept as text.
     assert!(
-        t3.contains("Hector Mine,10.25,2.71,20.0,6.77-11.63 km,6.767,11.632"),
+        t3.starts_with("fault,segment_length_mean_m,segment_length_sd_m,"),
         "{t3}"
+    );
+    let hector = t3
+        .lines()
+        .find(|l| l.starts_with("Hector Mine,10250,2710,20,6.77-11.63 km,"))
+        .unwrap_or_else(|| panic!("{t3}"));
+    let f: Vec<f64> = hector
+        .split(',')
+        .skip(5)
+        .take(2)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (f[0] - 6767.0).abs() < 1.0 && (f[1] - 11632.0).abs() < 1.0,
+        "{hector}"
     );
 
     let svg = std::fs::read_to_string(reports.join("thickness_bands.svg")).unwrap();
@@ -704,7 +761,7 @@ fn cli_invert_writes_the_reports() {
             "4000",
             "--seed",
             "3",
-            "--out-dir",
+            "--out",
             "again",
         ],
     );
@@ -713,6 +770,36 @@ fn cli_invert_writes_the_reports() {
         std::fs::read(reports.join("thickness.csv")).unwrap(),
         std::fs::read(dir.path().join("again/thickness.csv")).unwrap()
     );
+    // --out-dir is the old name of --out (hidden); --json prints the rows of thickness.csv.
+    let json = riedel(
+        dir.path(),
+        &[
+            "-q",
+            "invert",
+            "--samples",
+            "4000",
+            "--seed",
+            "3",
+            "--out-dir",
+            "old",
+            "--json",
+        ],
+    );
+    assert!(json.status.success());
+    assert_eq!(
+        std::fs::read(reports.join("thickness.csv")).unwrap(),
+        std::fs::read(dir.path().join("old/thickness.csv")).unwrap()
+    );
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    let csv = std::fs::read_to_string(reports.join("thickness.csv")).unwrap();
+    assert_eq!(rows.len(), csv.lines().count() - 1);
+    let ge = rows.iter().find(|r| r["id"] == "greendale_east").unwrap();
+    assert!(
+        (ge["interval_lo_m"].as_f64().unwrap() - 6205.15).abs() < 0.01,
+        "{ge}"
+    );
+    assert!(ge["band_p2_5_m"].as_f64().unwrap() < ge["band_p97_5_m"].as_f64().unwrap());
 }
 
 #[test]
@@ -738,7 +825,7 @@ fn cli_invert_user_catalogue() {
             "est.csv",
             "--samples",
             "1000",
-            "--out-dir",
+            "--out",
             "o",
         ],
     );

@@ -321,7 +321,7 @@ fn a_sweep_run_again_continues_a_killed_run_from_its_checkpoint() {
             "box.toml",
             "--seeds",
             "1",
-            "--out-root",
+            "--out",
             root,
             "--reports",
             "rep",

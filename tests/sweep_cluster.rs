@@ -56,7 +56,7 @@ fn args<'a>(seeds: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
         "sims/PSS_Tref.toml",
         "--seeds",
         seeds,
-        "--out-root",
+        "--out",
         "runs",
         "--reports",
         "rep",

@@ -47,9 +47,16 @@ pub struct FitArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Output JSON; the replicates go beside it as NAME_bootstrap.csv.
-    #[arg(long, default_value = "fits/fit.json")]
+    /// Output folder: NAME.json (the fit) and NAME_bootstrap.csv (its replicates). A path ending
+    /// in `.json` is the old form (that file; hidden, kept for one release).
+    #[arg(long, default_value = "fits", value_name = "DIR")]
     pub out: PathBuf,
+    /// Name of the fit: the files in --out are NAME.json and NAME_bootstrap.csv.
+    #[arg(long, default_value = "fit", value_name = "NAME")]
+    pub name: String,
+    /// Print the fit as JSON on stdout (what NAME.json holds) instead of the summary.
+    #[arg(long)]
+    pub json: bool,
     /// Folder of the refit figure (fig8_fit.svg).
     #[arg(long, default_value = "reports")]
     pub reports: PathBuf,
@@ -239,23 +246,50 @@ pub fn run(a: FitArgs, g: Global) -> Result<()> {
         a.data.clone()
     };
     let set = load_all(&paths)?;
+    let json = fit_json_path(&a, g)?;
     // The fit JSON, its replicates and the figure appear together, or not at all; the folders
     // are checked writable before the fit.
-    let fits_dir = crate::io::parent_dir(&a.out);
-    let stem = a
-        .out
+    let fits_dir = crate::io::parent_dir(&json);
+    let stem = json
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
         .unwrap_or_else(|| "fit".into());
     let out_set = OutputSet::begin(&format!("fit_{stem}"), &[fits_dir, a.reports.as_path()])?;
     let fit = with_threads(a.threads, || fit_with_bootstrap(&set, &o, &b, g))??;
-    print_summary(&fit, g);
-    write_fit(&fit, &set, &a.out, &a.reports, "Equation 8 refit")?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&fit)?);
+        for w in &fit.warnings {
+            g.warn(w);
+        }
+    } else {
+        print_summary(&fit, g);
+    }
+    write_fit(&fit, &set, &json, &a.reports, "Equation 8 refit")?;
     out_set.commit(serde_json::json!({ "data": paths }))?;
     g.info(format!(
         "wrote {} and {}",
-        a.out.display(),
+        json.display(),
         a.reports.join("fig8_fit.svg").display()
     ));
     Ok(())
+}
+
+/// The fit JSON `fit` writes: `--out DIR` + `--name NAME` → DIR/NAME.json, or the old form
+/// `--out FILE.json` (with a warning).
+fn fit_json_path(a: &FitArgs, g: Global) -> Result<PathBuf> {
+    let name = a.name.trim();
+    if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+        bail!(
+            "--name `{}`: a fit name is a plain file stem (no folders)",
+            a.name
+        );
+    }
+    if a.out.extension().is_some_and(|e| e == "json") {
+        g.warn(format!(
+            "--out {}: a file given to --out is deprecated; use --out DIR --name NAME",
+            a.out.display()
+        ));
+        return Ok(a.out.clone());
+    }
+    Ok(a.out.join(format!("{name}.json")))
 }

@@ -2,11 +2,12 @@
 //!
 //! ```text
 //! riedel invert                                  # the paper's catalogue, the published law
-//! riedel invert --fit fits/fit.json --samples 200000 --seed 7
-//! riedel invert --catalogue my_faults.csv --estimates my_estimates.csv --out-dir out
+//! riedel invert --law fits/fit.json --samples 200000 --seed 7
+//! riedel invert --catalogue my_faults.csv --estimates my_estimates.csv --out out
 //! ```
 //! Writes `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` under
-//! `--out-dir` (default `reports`), and prints a summary table. With `--fit`, a system whose ω
+//! `--out` (default `reports`), and prints a summary table (`--json`: the results as JSON). With
+//! `--law FIT.json`, a system whose ω
 //! lies outside the ω range of the fit's data, or any system when the fit is at the edge, gets a
 //! `warning: system `id`: …` line on stderr, a `warnings` cell in `thickness.csv` and a `!` in
 //! the figure (warn, not refuse: see docs/fit.md).
@@ -20,9 +21,9 @@ use clap::Args;
 
 use super::Global;
 use crate::inversion::catalogue::{PAPER_CATALOGUE_CSV, PAPER_ESTIMATES_CSV};
-use crate::inversion::{BandOptions, Catalogue, LawSource, SystemResult, invert_catalogue};
+use crate::inversion::{BandOptions, Catalogue, SystemResult, invert_catalogue};
 use crate::io::write_string_atomic;
-use crate::report::thickness::{table3_csv, thickness_bands_svg, thickness_csv};
+use crate::report::thickness::{estimates_csv, table3_csv, thickness_bands_svg, thickness_csv};
 
 /// Arguments of `riedel invert`.
 #[derive(Debug, Args)]
@@ -35,21 +36,30 @@ pub struct InvertArgs {
     /// given, none otherwise].
     #[arg(long, value_name = "FILE")]
     pub estimates: Option<PathBuf>,
-    /// Fit JSON written by `riedel fit`: its best fit for the interval, its bootstrap for the band.
-    #[arg(long, value_name = "FIT.json", conflicts_with = "law")]
-    pub fit: Option<PathBuf>,
-    /// Use Equation 8 as published (the default).
-    #[arg(long, value_parser = ["paper"], value_name = "paper")]
+    /// `paper` (Equation 8 as published) or a fit JSON written by `riedel fit` (its best fit for
+    /// the interval, its bootstrap for the band) [default: paper].
+    #[arg(long, value_name = "paper|FIT.json")]
     pub law: Option<String>,
+    /// Old name of `--law FIT.json` (hidden; kept for one release).
+    #[arg(long, value_name = "FIT.json", hide = true, conflicts_with = "law")]
+    pub fit: Option<PathBuf>,
     /// Monte-Carlo samples per system.
     #[arg(long, default_value_t = BandOptions::default().n_samples, value_name = "N")]
     pub samples: usize,
     /// Seed of the Monte Carlo.
     #[arg(long, default_value_t = BandOptions::default().seed, value_name = "S")]
     pub seed: u64,
-    /// Output directory.
-    #[arg(long, default_value = "reports", value_name = "DIR")]
+    /// Output folder (thickness.csv, table3_reproduction.csv, thickness_bands.svg).
+    #[arg(
+        long = "out",
+        alias = "out-dir",
+        default_value = "reports",
+        value_name = "DIR"
+    )]
     pub out_dir: PathBuf,
+    /// Print the results as JSON on stdout instead of the summary table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Load a catalogue and its independent estimates. `None` for the catalogue means the paper's
@@ -72,17 +82,19 @@ pub fn load_catalogue(catalogue: Option<&Path>, estimates: Option<&Path>) -> Res
 }
 
 /// The files [`write_invert_outputs`] writes, relative to the output directory.
-pub const OUTPUT_FILES: [&str; 3] = [
+pub const OUTPUT_FILES: [&str; 4] = [
     "thickness.csv",
+    "thickness_estimates.csv",
     "table3_reproduction.csv",
     "thickness_bands.svg",
 ];
 
-/// Write `thickness.csv`, `table3_reproduction.csv` and `thickness_bands.svg` into `out_dir`
+/// Write [`OUTPUT_FILES`] into `out_dir`
 /// (created if missing; each file written atomically). Returns the paths written.
 pub fn write_invert_outputs(results: &[SystemResult], out_dir: &Path) -> Result<Vec<PathBuf>> {
     let texts = [
         thickness_csv(results)?,
+        estimates_csv(results)?,
         table3_csv(results)?,
         thickness_bands_svg(results)?,
     ];
@@ -131,12 +143,33 @@ pub fn summary_table(results: &[SystemResult]) -> String {
     s
 }
 
+/// One system's result as `riedel invert --json` prints it (lengths in m).
+pub fn result_json(r: &SystemResult) -> serde_json::Value {
+    let q = &r.band.quantiles;
+    serde_json::json!({
+        "id": r.system.id,
+        "interval_lo_m": r.interval.lo_m,
+        "interval_hi_m": r.interval.hi_m,
+        "paper_lo_m": r.system.paper.as_ref().map(|p| p.lo_m),
+        "paper_hi_m": r.system.paper.as_ref().map(|p| p.hi_m),
+        "reproduced": r.reproduction.as_ref().map(|x| x.reproduced()),
+        "band_p2_5_m": q.p2_5,
+        "band_p50_m": q.p50,
+        "band_p97_5_m": q.p97_5,
+        "band_rejected": r.band.n_rejected,
+        "warnings": r.warnings,
+    })
+}
+
 /// Run `riedel invert`.
 pub fn run(args: InvertArgs, g: Global) -> Result<()> {
     let cat = load_catalogue(args.catalogue.as_deref(), args.estimates.as_deref())?;
     let law = match &args.fit {
-        Some(p) => super::thickness::load_fit(p)?,
-        None => LawSource::Published,
+        Some(p) => {
+            g.warn("--fit is deprecated: use --law FIT.json");
+            super::thickness::load_fit(p)?
+        }
+        None => super::thickness::load_law(args.law.as_deref().unwrap_or("paper"))?,
     };
     let opts = BandOptions::new(args.samples, args.seed)?;
     g.info(format!(
@@ -151,8 +184,13 @@ pub fn run(args: InvertArgs, g: Global) -> Result<()> {
     let paths = write_invert_outputs(&results, &args.out_dir)?;
     set.commit(serde_json::json!({ "samples": opts.n_samples, "seed": opts.seed }))?;
     let mut out = std::io::stdout().lock();
-    out.write_all(summary_table(&results).as_bytes())?;
-    for r in &results {
+    if args.json {
+        let v: Vec<_> = results.iter().map(result_json).collect();
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+    } else {
+        out.write_all(summary_table(&results).as_bytes())?;
+    }
+    for r in results.iter().filter(|_| !args.json) {
         if let Some(x) = r.reproduction.as_ref().filter(|x| !x.reproduced()) {
             writeln!(out, "not reproduced: {}: {}", r.system.id, x.discrepancy())?;
         }

@@ -407,7 +407,8 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
         meas.measurement.slab_m,
         layer.thickness_m,
     )
-    .with_measured(meas.measurement.region);
+    .with_measured(meas.measurement.region)
+    .with_stability(meas.stable);
     let title = format!(
         "cracks up to offset {:.2} % of T, top slab",
         100.0 * meas.at_offset_over_t

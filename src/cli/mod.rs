@@ -74,6 +74,11 @@ impl Global {
         !self.quiet && self.progress_every_s > 0.0 && !std::io::stderr().is_terminal()
     }
 
+    /// Print a `warning: …` line on stderr, even when quiet.
+    pub fn warn(&self, msg: impl AsRef<str>) {
+        eprintln!("warning: {}", msg.as_ref());
+    }
+
     /// Print an informational line on stderr unless quiet.
     pub fn info(&self, msg: impl AsRef<str>) {
         if !self.quiet {

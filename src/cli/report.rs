@@ -17,7 +17,7 @@ use crate::fit::{BootstrapOptions, FitOptions, FitResult};
 use crate::inversion::{BandOptions, LawSource, invert_each};
 use crate::io::{OutputSet, write_string_atomic};
 use crate::report::fig7::DEFAULT_POISSON;
-use crate::report::tables::{NamedFit, fit_summary_csv};
+use crate::report::tables::{NamedFit, fit_parameters_csv, fit_summary_csv};
 
 /// Arguments of `riedel report`.
 #[derive(Debug, Args)]
@@ -255,8 +255,12 @@ fn run_in(mut a: ReportArgs, g: Global) -> Result<()> {
         &fit_summary_csv(&fits, &set),
     )?;
     write_string_atomic(
+        &reports.join("fit_parameters.csv"),
+        &fit_parameters_csv(&fits),
+    )?;
+    write_string_atomic(
         &reports.join("fit_points.csv"),
-        &records_to_csv(&set.records),
+        &crate::numbers::tidy_csv_string(&records_to_csv(&set.records)),
     )?;
     let mut text = notes(&set, &main, &fixed);
     if !edges.is_empty() {
@@ -371,6 +375,7 @@ fn list_outputs(reports: &Path, fits: &Path) -> String {
     [
         "fig8_fit.svg",
         "fit_summary.csv",
+        "fit_parameters.csv",
         "fit_points.csv",
         "notes.md",
     ]

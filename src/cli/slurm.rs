@@ -85,7 +85,7 @@ fn check_value(flag: &str, v: &str) -> Result<()> {
 }
 
 /// The script. `riedel` is the binary the tasks run, `sweep_args` the arguments of the sweep
-/// (configs, `--seeds`, `--out-root`, ...: the same list, so task N is run N), `workdir` the
+/// (configs, `--seeds`, `--out`, ...: the same list, so task N is run N), `workdir` the
 /// directory the tasks start in (`#SBATCH --chdir`), `log_dir` where Slurm's own per-task files go
 /// (`%A_%a.out`: what Slurm says, e.g. a time limit; the task's output goes to its run's folder).
 pub fn sbatch_script(

@@ -37,8 +37,14 @@ pub struct SweepArgs {
     /// Shear-box config files, run in the order given.
     #[arg(required = true)]
     pub configs: Vec<PathBuf>,
-    /// Each run writes into OUT_ROOT/<config stem> (with --seeds: OUT_ROOT/<config stem>/seed<N>).
-    #[arg(long, visible_alias = "out", default_value = "sims/out/table2")]
+    /// Each run writes into OUT/<config stem> (with --seeds: OUT/<config stem>/seed<N>).
+    /// `--out-root` is its old name (hidden).
+    #[arg(
+        long = "out",
+        alias = "out-root",
+        value_name = "OUT",
+        default_value = "sims/out/table2"
+    )]
     pub out_root: PathBuf,
     /// Packing seeds: run every config once per seed (realizations), e.g. `1-4` or `1,3,7`.
     /// The seed replaces the one of the config's `[packing.shear_box]` (or `[packing.generate]`).
@@ -679,12 +685,12 @@ pub fn write_tables(runs: &[DemRun], table2: &EchelonSet, nu: f64, reports: &Pat
     let rows = compare_with_table2(runs, table2);
     write_string_atomic(
         &reports.join("table2_dem_vs_paper.csv"),
-        &String::from_utf8(sim::csv_bytes(rows.iter())?)?,
+        &String::from_utf8(sim::csv_table_bytes(rows.iter())?)?,
     )?;
     let pts = fig7_points(runs, table2, nu);
     write_string_atomic(
         &reports.join("fig7_points.csv"),
-        &String::from_utf8(sim::csv_bytes(pts.iter())?)?,
+        &String::from_utf8(sim::csv_table_bytes(pts.iter())?)?,
     )?;
     write_string_atomic(
         &reports.join("fig7_twist_vs_kratio.svg"),
@@ -786,7 +792,7 @@ pub fn write_sweep_outputs(
     }));
     write_string_atomic(
         &reports.join("fig8a_points.csv"),
-        &String::from_utf8(sim::csv_bytes(pts.iter())?)?,
+        &String::from_utf8(sim::csv_table_bytes(pts.iter())?)?,
     )?;
     let n_real = means.iter().map(|m| m.realizations).max().unwrap_or(0);
     write_string_atomic(
@@ -801,7 +807,9 @@ pub fn write_sweep_outputs(
     if means.len() < runs.len() {
         write_string_atomic(
             &reports.join("realizations.csv"),
-            &String::from_utf8(sim::csv_bytes(compare_with_table2(&runs, &table2).iter())?)?,
+            &String::from_utf8(sim::csv_table_bytes(
+                compare_with_table2(&runs, &table2).iter(),
+            )?)?,
         )?;
     }
     // Configurations seen at several resolutions: resolution.csv and resolution.svg.
@@ -819,7 +827,9 @@ pub fn write_sweep_outputs(
         let rows: Vec<DemRun> = by_res.into_iter().cloned().collect();
         write_string_atomic(
             &reports.join("resolution.csv"),
-            &String::from_utf8(sim::csv_bytes(compare_with_table2(&rows, &table2).iter())?)?,
+            &String::from_utf8(sim::csv_table_bytes(
+                compare_with_table2(&rows, &table2).iter(),
+            )?)?,
         )?;
         write_string_atomic(
             &reports.join("resolution.svg"),
@@ -864,7 +874,7 @@ pub fn write_sweep_outputs(
     Ok(means)
 }
 
-/// The arguments that make the same list of runs (configs, `--seeds`, `--out-root`, and
+/// The arguments that make the same list of runs (configs, `--seeds`, `--out`, and
 /// `--force`), for the array tasks.
 fn task_args(a: &SweepArgs) -> Vec<String> {
     let mut v: Vec<String> = a.configs.iter().map(|c| c.display().to_string()).collect();
@@ -872,7 +882,7 @@ fn task_args(a: &SweepArgs) -> Vec<String> {
         v.push("--seeds".into());
         v.push(s.0.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
     }
-    v.push("--out-root".into());
+    v.push("--out".into());
     v.push(a.out_root.display().to_string());
     if a.force {
         v.push("--force".into());

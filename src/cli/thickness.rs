@@ -1,10 +1,12 @@
 //! `riedel thickness`: T = S / f(ω) for one spacing and twist angle, or ranges of them.
 //!
 //! ```text
-//! riedel thickness --spacing 5330 --omega-deg 15:18             # Greendale East, 6205–9202 m
-//! riedel thickness --spacing 3:4 --omega-deg 22 --unit km --json
-//! riedel thickness --spacing 1200:1730 --omega-deg 14 --law fits/fit.json
+//! riedel thickness --spacing-m 5330 --omega-deg 15:18        # Greendale East, 6205–9202 m
+//! riedel thickness --spacing-km 3:4 --omega-deg 22 --json
+//! riedel thickness --spacing-m 1200:1730 --omega-deg 14 --law fits/fit.json
 //! ```
+//! The thickness is printed in the unit of the spacing flag given. `--spacing S --unit km` is
+//! the old form (hidden, kept for one release).
 //! The interval is the extremes of T over the end points (the paper's arithmetic). Quantiles
 //! (S and ω uniform on their ranges, one bootstrap replicate per sample) are added when the fit
 //! has a bootstrap, or when `--samples` is given.
@@ -56,10 +58,34 @@ impl LengthUnit {
 
 /// Arguments of `riedel thickness`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("spacing_in").required(true)))]
 pub struct ThicknessArgs {
-    /// Spacing S of the en-echelon fractures (or segment length): a value or a range LO:HI, in --unit.
-    #[arg(long, value_name = "LO[:HI]", allow_hyphen_values = true)]
-    pub spacing: String,
+    /// Spacing S of the en-echelon fractures (or segment length) in metres: a value or a range
+    /// LO:HI. The thickness is printed in metres.
+    #[arg(
+        long,
+        value_name = "LO[:HI]",
+        allow_hyphen_values = true,
+        group = "spacing_in"
+    )]
+    pub spacing_m: Option<String>,
+    /// Spacing S in kilometres: a value or a range LO:HI. The thickness is printed in kilometres.
+    #[arg(
+        long,
+        value_name = "LO[:HI]",
+        allow_hyphen_values = true,
+        group = "spacing_in"
+    )]
+    pub spacing_km: Option<String>,
+    /// Old form: spacing in --unit (hidden; kept for one release).
+    #[arg(
+        long,
+        value_name = "LO[:HI]",
+        allow_hyphen_values = true,
+        group = "spacing_in",
+        hide = true
+    )]
+    pub spacing: Option<String>,
     /// Twist angle ω in degrees: a value or a range LO:HI, inside (0, 90).
     #[arg(long = "omega-deg", value_name = "LO[:HI]", allow_hyphen_values = true)]
     pub omega_deg: String,
@@ -69,9 +95,9 @@ pub struct ThicknessArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Unit of --spacing and of the thickness printed.
-    #[arg(long, value_enum, default_value_t = LengthUnit::M)]
-    pub unit: LengthUnit,
+    /// Old form: unit of --spacing (hidden; kept for one release).
+    #[arg(long, value_enum, requires = "spacing", hide = true)]
+    pub unit: Option<LengthUnit>,
     /// Monte-Carlo samples for quantiles [default: 100000 when the fit has a bootstrap; no
     /// quantiles otherwise unless given].
     #[arg(long, value_name = "N")]
@@ -159,11 +185,24 @@ pub struct ThicknessOutput {
     pub warnings: Vec<String>,
 }
 
+impl ThicknessArgs {
+    /// The spacing text, its unit and the flag it came with.
+    fn spacing(&self) -> Result<(&str, LengthUnit, &'static str)> {
+        match (&self.spacing_m, &self.spacing_km, &self.spacing) {
+            (Some(t), None, None) => Ok((t, LengthUnit::M, "--spacing-m")),
+            (None, Some(t), None) => Ok((t, LengthUnit::Km, "--spacing-km")),
+            (None, None, Some(t)) => Ok((t, self.unit.unwrap_or(LengthUnit::M), "--spacing")),
+            _ => bail!("give the spacing once: --spacing-m or --spacing-km"),
+        }
+    }
+}
+
 /// Compute what `riedel thickness` prints (no I/O besides reading the fit).
 pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
-    let s = parse_range("--spacing", &args.spacing)?;
+    let (text, unit, flag) = args.spacing()?;
+    let s = parse_range(flag, text)?;
     if s.0 <= 0.0 {
-        bail!("--spacing {}: spacing must be > 0", args.spacing);
+        bail!("{flag} {text}: spacing must be > 0");
     }
     let w = parse_range("--omega-deg", &args.omega_deg)?;
     for v in [w.0, w.1] {
@@ -186,7 +225,7 @@ pub fn compute(args: &ThicknessArgs) -> Result<ThicknessOutput> {
     let mut out = ThicknessOutput {
         thickness_min: t_lo,
         thickness_max: t_hi,
-        unit: args.unit,
+        unit,
         law: law.label().to_string(),
         spacing: [s.0, s.1],
         omega_deg: [w.0, w.1],
@@ -223,7 +262,10 @@ fn fmt_len(v: f64) -> String {
 }
 
 /// Run `riedel thickness`.
-pub fn run(args: ThicknessArgs, _g: Global) -> Result<()> {
+pub fn run(args: ThicknessArgs, g: Global) -> Result<()> {
+    if args.spacing.is_some() {
+        g.warn("--spacing and --unit are deprecated: use --spacing-m or --spacing-km");
+    }
     let out = compute(&args)?;
     // Warnings go to stderr even with --quiet: they qualify the number printed.
     for w in &out.warnings {

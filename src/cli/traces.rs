@@ -17,7 +17,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use super::Global;
-use crate::inversion::{BandOptions, Catalogue, LawSource, invert_catalogue};
+use crate::inversion::{BandOptions, Catalogue, invert_catalogue};
 use crate::traces::frame::mean_radius_m;
 use crate::traces::output::{self, RowDist, RowMeta};
 use crate::traces::read::FeatureSet;
@@ -153,8 +153,12 @@ pub struct TracesArgs {
     /// Also invert the rows: T's interval and band.
     #[arg(long)]
     pub invert: bool,
-    /// With --invert: a fit JSON of `riedel fit` instead of the published law.
-    #[arg(long, value_name = "FIT.json")]
+    /// With --invert: `paper` (Equation 8 as published) or a fit JSON of `riedel fit`
+    /// [default: paper].
+    #[arg(long, value_name = "paper|FIT.json")]
+    pub law: Option<String>,
+    /// Old name of `--law FIT.json` (hidden; kept for one release).
+    #[arg(long, value_name = "FIT.json", hide = true, conflicts_with = "law")]
     pub fit: Option<PathBuf>,
     /// With --invert: Monte-Carlo samples.
     #[arg(long, default_value_t = BandOptions::default().n_samples)]
@@ -301,7 +305,7 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
             let cat = Catalogue::parse(text, "the rows of riedel traces")?;
             let law = match &a.fit {
                 Some(p) => super::thickness::load_fit(p)?,
-                None => LawSource::Published,
+                None => super::thickness::load_law(a.law.as_deref().unwrap_or("paper"))?,
             };
             let opts = BandOptions::new(a.samples, a.seed)?;
             Some(super::invert::summary_table(&invert_catalogue(

@@ -16,6 +16,9 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::PlotError;
+use super::svg::{
+    Entry, Frame, Key, Overlay, Placer, Rect, draw_placed, error_bars, finish, legend, mark,
+};
 
 const FIG: &str = "fig7_twist_vs_kratio.svg";
 
@@ -83,16 +86,16 @@ impl Fig7Point {
 /// Pollard curve for `nu` [-], and a note on the paper's transtension contradiction.
 pub fn fig7_svg(points: &[Fig7Point], nu: f64) -> Result<String, PlotError> {
     let mut buf = String::new();
-    draw(&mut buf, points, nu).map_err(|e| PlotError::new(FIG, e))?;
-    Ok(buf)
+    let overlay = draw(&mut buf, points, nu).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(finish(&buf, &[overlay]))
 }
 
 fn draw<'a>(
     buf: &'a mut String,
     points: &[Fig7Point],
     nu: f64,
-) -> Result<(), Box<dyn std::error::Error + 'a>> {
-    let root = SVGBackend::with_string(buf, (900, 620)).into_drawing_area();
+) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (900, 680)).into_drawing_area();
     root.fill(&WHITE)?;
     let finite: Vec<&Fig7Point> = points.iter().filter(|p| p.k_ratio.is_finite()).collect();
     let x_max = finite
@@ -101,9 +104,11 @@ fn draw<'a>(
         .fold(3.0f64, f64::max)
         .ceil()
         + 0.5;
-    let mut chart = ChartBuilder::on(&root)
+    // The plot on top, the legend and the notes in a strip below it (outside the data).
+    let (top, bottom) = root.split_vertically(530);
+    let mut chart = ChartBuilder::on(&top)
         .caption(
-            "Twist angle against K_III/K_I (transtension, Equation 7)",
+            "Twist angle ω against K_{III}/K_{I} (transtension, Equation 7)",
             ("sans-serif", 20),
         )
         .margin(15)
@@ -113,25 +118,26 @@ fn draw<'a>(
     chart
         .configure_mesh()
         .x_desc(format!(
-            "K_III/K_I = (1 − ν)/√2 · cot θ_D   (ν = {nu}; θ_D = 0 lies at ∞)"
+            "K_{{III}}/K_{{I}} = (1 − ν)/√2 · cot θ_{{D}}   (ν = {nu}; θ_{{D}} = 0 lies at ∞)"
         ))
         .y_desc("twist angle ω (°)")
         .axis_desc_style(("sans-serif", 16))
         .label_style(("sans-serif", 13))
-        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(TRANSPARENT)
         .draw()?;
-    chart
-        .draw_series(LineSeries::new(
-            (0..=400).map(|i| {
-                let k = i as f64 * x_max / 400.0;
-                (k, pollard_twist(k, nu).to_degrees())
-            }),
-            BLACK.stroke_width(2),
-        ))?
-        .label(format!(
-            "Pollard et al. (1982): tan 2ω = 2·K_III/((1 − 2ν)·K_I), ν = {nu}"
-        ))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    let frame = Frame::of(&chart);
+    mark(&mut chart)?;
+    let mut overlay = Overlay::new(frame);
+    let curve: Vec<(f64, f64)> = (0..=600)
+        .map(|i| {
+            let k = i as f64 * x_max / 600.0;
+            (k, pollard_twist(k, nu).to_degrees())
+        })
+        .collect();
+    overlay.line(&curve, BLACK, 2.0, None);
     let palette = [
         RGBColor(0, 90, 200),
         RGBColor(200, 30, 30),
@@ -139,55 +145,93 @@ fn draw<'a>(
         RGBColor(140, 60, 160),
     ];
     let mut sources: Vec<&str> = finite.iter().map(|p| p.source.as_str()).collect();
-    sources.dedup();
     sources.sort();
     sources.dedup();
+    let mut entries = vec![Entry::new(
+        Key::Line {
+            colour: BLACK,
+            width: 2,
+            dashed: false,
+        },
+        format!("Pollard et al. (1982): tan 2ω = 2·K_{{III}}/((1 − 2ν)·K_{{I}}), ν = {nu}"),
+    )];
+    // Labels go where they hit no other label, no marker and no error bar.
+    let mut placer = Placer::new(frame.area());
+    for p in &finite {
+        let (x, y) = frame.px((p.k_ratio, p.omega_deg));
+        placer.block(Rect {
+            x0: x - 6.0,
+            y0: y - 6.0,
+            x1: x + 6.0,
+            y1: y + 6.0,
+        });
+        if let Some(sd) = p.omega_sd_deg {
+            let (_, y0) = frame.px((p.k_ratio, p.omega_deg + sd));
+            let (_, y1) = frame.px((p.k_ratio, p.omega_deg - sd));
+            placer.block(Rect {
+                x0: x - 4.0,
+                y0,
+                x1: x + 4.0,
+                y1,
+            });
+        }
+    }
+    let mut labels = Vec::new();
     for (k, src) in sources.iter().enumerate() {
         let c = palette[k % palette.len()];
         let pts: Vec<&&Fig7Point> = finite.iter().filter(|p| p.source == *src).collect();
-        chart.draw_series(pts.iter().filter_map(|p| {
-            p.omega_sd_deg.map(|sd| {
-                PathElement::new(
-                    vec![(p.k_ratio, p.omega_deg - sd), (p.k_ratio, p.omega_deg + sd)],
-                    c.stroke_width(1),
-                )
-            })
-        }))?;
-        chart
-            .draw_series(
-                pts.iter()
-                    .map(|p| Circle::new((p.k_ratio, p.omega_deg), 5, c.filled())),
-            )?
-            .label(format!("{src} ({} transtension runs)", pts.len()))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
-        chart.draw_series(pts.iter().map(|p| {
-            Text::new(
-                format!("{} (θ_D {:.0}°)", p.id, p.theta_d_deg),
-                (p.k_ratio, p.omega_deg + 1.5),
-                ("sans-serif", 11).into_font().color(&c),
-            )
-        }))?;
+        for p in &pts {
+            error_bars(
+                &mut chart,
+                (p.k_ratio, p.omega_deg),
+                None,
+                p.omega_sd_deg,
+                f64::NEG_INFINITY,
+                c.stroke_width(1),
+            )?;
+        }
+        chart.draw_series(
+            pts.iter()
+                .map(|p| Circle::new((p.k_ratio, p.omega_deg), 5, c.filled())),
+        )?;
+        let with_sd = pts.iter().filter(|p| p.omega_sd_deg.is_some()).count();
+        entries.push(Entry::new(
+            Key::Dot {
+                colour: c,
+                filled: true,
+                radius: 5,
+            },
+            format!(
+                "{src} ({} transtension runs{})",
+                pts.len(),
+                if with_sd > 0 { "; bars ±1 sd" } else { "" }
+            ),
+        ));
+        for p in pts {
+            let text = format!("{} (θ_{{D}} {:.0}°)", p.id, p.theta_d_deg);
+            let at = frame.px((p.k_ratio, p.omega_deg));
+            let at = placer.place(at, &text, 11.0, 8.0);
+            labels.push((text, at, c));
+        }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()?;
-    let grey = ("sans-serif", 12).into_font().color(&RGBColor(80, 80, 80));
-    root.draw(&Text::new(
-        "Pollard: ω falls as θ_D grows (the text's reading); Table 2 lists ω rising 24° → 30° for θ_D 10° → 30°.",
-        (90, 42),
-        grey.clone(),
-    ))?;
-    root.draw(&Text::new(
+    for (text, at, c) in labels.into_iter().filter(|l| l.1.free) {
+        draw_placed(&root, &text, at, ("sans-serif", 11).into_font().color(&c))?;
+    }
+    let notes = [
+        "Pollard: ω falls as θ_{D} grows (the text's reading); Table 2 lists ω rising 24° → 30° for θ_{D} 10° → 30°.",
         "The Leblond & Frelat (2014) curve of the paper's figure is not given in the paper and is not drawn.",
-        (90, 58),
-        grey,
-    ))?;
+    ];
+    let used = legend(&bottom, &entries, (75, 8), 820, 1, 13)?;
+    let grey = ("sans-serif", 12).into_font().color(&RGBColor(80, 80, 80));
+    for (i, n) in notes.iter().enumerate() {
+        bottom.draw(&Text::new(
+            n.to_string(),
+            (75, used.y1 as i32 + 10 + 17 * i as i32),
+            grey.clone(),
+        ))?;
+    }
     root.present()?;
-    Ok(())
+    Ok(overlay)
 }
 
 #[cfg(test)]
@@ -231,6 +275,11 @@ mod tests {
             .count();
         // three points and two legend markers
         assert_eq!(circles, 5);
+        assert!(
+            super::super::svg::text_problems(&svg).is_empty(),
+            "{:?}",
+            super::super::svg::text_problems(&svg)
+        );
         assert!(svg.contains("Pollard et al. (1982)"));
     }
 }

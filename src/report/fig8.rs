@@ -4,6 +4,7 @@
 use plotters::prelude::*;
 
 use super::PlotError;
+use super::svg::{Entry, Frame, Key, Overlay, error_bars, finish, legend, mark};
 use crate::dataset::{EchelonSet, Material, Method, Mode};
 use crate::fit::FitResult;
 use crate::law::ArctanLaw;
@@ -21,8 +22,8 @@ fn mode_colour(m: Mode) -> RGBColor {
 /// Render the figure as an SVG string. `title` goes on top; the fit may lack a bootstrap (no band).
 pub fn fig8_svg(set: &EchelonSet, fit: &FitResult, title: &str) -> Result<String, PlotError> {
     let mut buf = String::new();
-    draw(&mut buf, set, fit, title).map_err(|e| PlotError::new(FIG, e))?;
-    Ok(buf)
+    let overlay = draw(&mut buf, set, fit, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(finish(&buf, &[overlay]))
 }
 
 fn draw<'a>(
@@ -30,15 +31,20 @@ fn draw<'a>(
     set: &EchelonSet,
     fit: &FitResult,
     title: &str,
-) -> Result<(), Box<dyn std::error::Error + 'a>> {
-    let root = SVGBackend::with_string(buf, (900, 620)).into_drawing_area();
+) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (900, 720)).into_drawing_area();
     root.fill(&WHITE)?;
-    // The axes hold every point (a DEM point above S/T = 4 was drawn off the plot).
-    let top = set.records.iter().map(|r| r.s_over_t).fold(0.0, f64::max);
+    // The axes hold every point and its error bar (a DEM point above S/T = 4 was drawn off the
+    // plot).
+    let top = set
+        .records
+        .iter()
+        .map(|r| r.s_over_t + r.s_over_t_sd.unwrap_or(0.0))
+        .fold(0.0, f64::max);
     let right = set
         .records
         .iter()
-        .map(|r| r.omega.to_degrees())
+        .map(|r| (r.omega + r.omega_sd.unwrap_or(0.0)).to_degrees())
         .fold(0.0, f64::max);
     let x_max = if right + 3.0 > 60.0 {
         ((right + 3.0) / 10.0).ceil() * 10.0
@@ -50,7 +56,8 @@ fn draw<'a>(
     } else {
         4.0
     };
-    let mut chart = ChartBuilder::on(&root)
+    let (plot, below) = root.split_vertically(560);
+    let mut chart = ChartBuilder::on(&plot)
         .caption(title, ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(50)
@@ -59,91 +66,118 @@ fn draw<'a>(
     chart
         .configure_mesh()
         .x_desc("twist angle ω (°)")
-        .y_desc("S/T, spacing over thickness (1)")
+        .y_desc("S/T, spacing over thickness")
         .axis_desc_style(("sans-serif", 16))
         .label_style(("sans-serif", 13))
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.1}"))
-        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .light_line_style(TRANSPARENT)
         .draw()?;
+    let frame = Frame::of(&chart);
+    mark(&mut chart)?;
+    let mut overlay = Overlay::new(frame);
+    let mut entries = Vec::new();
 
     let red = RGBColor(200, 20, 20);
+    let pink = RGBColor(250, 200, 200);
+    let mut below_zero = false;
     if let Some(b) = &fit.bootstrap {
         let band: Vec<_> = b
             .band
             .iter()
             .filter(|p| p.omega_deg <= x_max && p.lo.is_finite())
             .collect();
-        let clip = |v: f64| v.clamp(-0.5, y_max + 0.5);
+        below_zero = band.iter().any(|p| p.pred_lo < 0.0 || p.lo < 0.0);
+        // Clipped to the plotting area by the overlay; far values held near it so the SVG
+        // keeps reasonable numbers.
+        let clip = |v: f64| v.clamp(-y_max, 2.0 * y_max);
         let mut pred: Vec<(f64, f64)> = band
             .iter()
             .map(|p| (p.omega_deg, clip(p.pred_hi)))
             .collect();
         pred.extend(band.iter().rev().map(|p| (p.omega_deg, clip(p.pred_lo))));
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                pred,
-                RGBColor(250, 200, 200).mix(0.35).filled(),
-            )))?
-            .label("95 % prediction band (bootstrap + residuals)")
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 5), (x + 20, y + 5)],
-                    RGBColor(250, 200, 200).mix(0.5).filled(),
-                )
-            });
+        overlay.fill(&pred, pink, 0.45);
+        entries.push(Entry::new(
+            Key::Band {
+                colour: pink,
+                opacity: 0.45,
+            },
+            "95 % prediction band (bootstrap + residuals)",
+        ));
         let mut curve: Vec<(f64, f64)> = band.iter().map(|p| (p.omega_deg, clip(p.hi))).collect();
         curve.extend(band.iter().rev().map(|p| (p.omega_deg, clip(p.lo))));
-        chart
-            .draw_series(std::iter::once(Polygon::new(curve, red.mix(0.3).filled())))?
-            .label(format!(
+        overlay.fill(&curve, red, 0.3);
+        entries.push(Entry::new(
+            Key::Band {
+                colour: red,
+                opacity: 0.3,
+            },
+            format!(
                 "95 % curve band ({} replicates, {} failed)",
                 b.replicates, b.failed
-            ))
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 20, y + 5)], red.mix(0.4).filled())
-            });
+            ),
+        ));
     }
-    let line = |law: ArctanLaw| {
-        (0..=600)
-            .map(move |i| i as f64 * x_max / 600.0)
-            .map(move |d| (d, law.eval(d.to_radians())))
+    let line = |law: ArctanLaw| -> Vec<(f64, f64)> {
+        (0..=900)
+            .map(|i| i as f64 * x_max / 900.0)
+            .map(|d| (d, law.eval(d.to_radians())))
+            .collect()
     };
-    chart
-        .draw_series(DashedLineSeries::new(
-            line(ArctanLaw::PUBLISHED),
-            8,
-            5,
-            BLACK.stroke_width(2),
-        ))?
-        .label("Equation 8, published (1.2, 2.5, 1, π/2)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    overlay.line(&line(ArctanLaw::PUBLISHED), BLACK, 2.0, Some((6.0, 4.0)));
+    entries.push(Entry::new(
+        Key::Line {
+            colour: BLACK,
+            width: 2,
+            dashed: true,
+        },
+        "Equation 8, published (a 1.2, b 2.5, c 1, d π/2)",
+    ));
     let p = fit.params;
-    chart
-        .draw_series(LineSeries::new(line(p), red.stroke_width(2)))?
-        .label(format!(
-            "refit a={:.3} b={:.3} c={:.3} d={:.3}",
+    overlay.line(&line(p), red, 2.0, None);
+    entries.push(Entry::new(
+        Key::Line {
+            colour: red,
+            width: 2,
+            dashed: false,
+        },
+        format!(
+            "refit: a {:.3}, b {:.3}, c {:.3}, d {:.3}",
             p.a, p.b, p.c, p.d
-        ))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+        ),
+    ));
+
+    // Error bars (±1 sd) where a point has one, under the markers.
+    for r in &set.records {
+        let (w, st) = (r.omega.to_degrees(), r.s_over_t);
+        let c = mode_colour(r.mode).mix(0.6);
+        error_bars(
+            &mut chart,
+            (w, st),
+            r.omega_sd.map(f64::to_degrees),
+            r.s_over_t_sd,
+            f64::NEG_INFINITY,
+            c.stroke_width(1),
+        )?;
+    }
+    let any_sd = set
+        .records
+        .iter()
+        .any(|r| r.s_over_t_sd.is_some() || r.omega_sd.is_some());
 
     let mut materials: Vec<Material> = set.records.iter().map(|r| r.material).collect();
     materials.sort();
     materials.dedup();
     const S: i32 = 5;
     macro_rules! points {
-        ($m:expr, |$c:ident| $shape:expr) => {{
+        ($m:expr, $key:expr, |$c:ident| $shape:expr) => {{
             let pts: Vec<_> = set.records.iter().filter(|r| r.material == $m).collect();
-            chart
-                .draw_series(pts.iter().map(|r| {
-                    let $c = mode_colour(r.mode);
-                    EmptyElement::at((r.omega.to_degrees(), r.s_over_t)) + $shape
-                }))?
-                .label(format!("{} ({} points)", $m, pts.len()))
-                .legend(|(x, y)| {
-                    let $c = BLACK;
-                    EmptyElement::at((x + 10, y)) + $shape
-                });
+            chart.draw_series(pts.iter().map(|r| {
+                let $c = mode_colour(r.mode);
+                EmptyElement::at((r.omega.to_degrees(), r.s_over_t)) + $shape
+            }))?;
+            entries.push(Entry::new($key, format!("{} ({} points)", $m, pts.len())));
         }};
     }
     for m in materials {
@@ -159,50 +193,88 @@ fn draw<'a>(
                     if pts.is_empty() {
                         continue;
                     }
-                    chart
-                        .draw_series(pts.iter().map(|r| {
-                            let c = mode_colour(r.mode);
-                            let style = if sim { c.stroke_width(2) } else { c.filled() };
-                            EmptyElement::at((r.omega.to_degrees(), r.s_over_t))
-                                + Circle::new((0, 0), S, style)
-                        }))?
-                        .label(format!("{label} ({} points)", pts.len()))
-                        .legend(move |(x, y)| {
-                            let style = if sim {
-                                BLACK.stroke_width(2)
-                            } else {
-                                BLACK.filled()
-                            };
-                            EmptyElement::at((x + 10, y)) + Circle::new((0, 0), S, style)
-                        });
+                    chart.draw_series(pts.iter().map(|r| {
+                        let c = mode_colour(r.mode);
+                        let style = if sim { c.stroke_width(2) } else { c.filled() };
+                        EmptyElement::at((r.omega.to_degrees(), r.s_over_t))
+                            + Circle::new((0, 0), S, style)
+                    }))?;
+                    entries.push(Entry::new(
+                        Key::Dot {
+                            colour: BLACK,
+                            filled: !sim,
+                            radius: S as u32,
+                        },
+                        format!("{label} ({} points)", pts.len()),
+                    ));
                 }
             }
-            Material::Clay => points!(m, |c| TriangleMarker::new((0, 0), S + 1, c.filled())),
-            Material::Sand => points!(m, |c| Cross::new((0, 0), S, c.stroke_width(2))),
-            Material::Walnut => points!(m, |c| Circle::new((0, 0), S, c.stroke_width(2))),
-            Material::Gypsum => points!(m, |c| Rectangle::new([(-S, -S), (S, S)], c.filled())),
-            Material::Plexiglas => {
-                points!(m, |c| Rectangle::new([(-S, -S), (S, S)], c.stroke_width(2)))
-            }
-            Material::Other => {
-                points!(m, |c| TriangleMarker::new((0, 0), S + 1, c.stroke_width(2)))
-            }
+            Material::Clay => points!(m, Key::Triangle(BLACK), |c| TriangleMarker::new(
+                (0, 0),
+                S + 1,
+                c.filled()
+            )),
+            Material::Sand => points!(m, Key::Cross(BLACK), |c| Cross::new(
+                (0, 0),
+                S,
+                c.stroke_width(2)
+            )),
+            Material::Walnut => points!(
+                m,
+                Key::Dot {
+                    colour: BLACK,
+                    filled: false,
+                    radius: S as u32
+                },
+                |c| Circle::new((0, 0), S, c.stroke_width(2))
+            ),
+            Material::Gypsum => points!(
+                m,
+                Key::Band {
+                    colour: BLACK,
+                    opacity: 1.0
+                },
+                |c| Rectangle::new([(-S, -S), (S, S)], c.filled())
+            ),
+            Material::Plexiglas => points!(m, Key::None, |c| Rectangle::new(
+                [(-S, -S), (S, S)],
+                c.stroke_width(2)
+            )),
+            Material::Other => points!(m, Key::None, |c| TriangleMarker::new(
+                (0, 0),
+                S + 1,
+                c.stroke_width(2)
+            )),
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()?;
-    root.draw(&Text::new(
-        "marker colour: black pss, blue transtension, orange transpression",
-        (90, 42),
-        ("sans-serif", 13).into_font().color(&RGBColor(80, 80, 80)),
-    ))?;
+    for (mode, name) in [
+        (Mode::Pss, "colour: pure strike-slip"),
+        (Mode::Transtension, "colour: transtension"),
+        (Mode::Transpression, "colour: transpression"),
+    ] {
+        if set.records.iter().any(|r| r.mode == mode) {
+            entries.push(Entry::new(
+                Key::Dot {
+                    colour: mode_colour(mode),
+                    filled: true,
+                    radius: S as u32,
+                },
+                name,
+            ));
+        }
+    }
+    if any_sd {
+        entries.push(Entry::new(Key::None, "bars: ±1 sd where a point has one"));
+    }
+    if below_zero {
+        entries.push(Entry::new(
+            Key::None,
+            "the bands reach below S/T = 0 and are cut at the axis",
+        ));
+    }
+    legend(&below, &entries, (75, 10), 420, 2, 13)?;
     root.present()?;
-    Ok(())
+    Ok(overlay)
 }
 
 #[cfg(test)]

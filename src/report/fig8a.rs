@@ -7,6 +7,7 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::PlotError;
+use super::svg::{Frame, Overlay, Placer, Rect, draw_placed, error_bars, finish, mark};
 use crate::dataset::EchelonSet;
 use crate::law::ArctanLaw;
 
@@ -25,11 +26,12 @@ pub enum Fig8aSet {
 }
 
 impl Fig8aSet {
-    fn label(self) -> &'static str {
+    /// The legend's two lines.
+    fn legend_lines(self) -> (&'static str, &'static str) {
         match self {
-            Fig8aSet::PaperTable2 => "Table 2 (paper, Yade)",
-            Fig8aSet::FirstGeneration => "riedel DEM, first generation",
-            Fig8aSet::LongerSet => "riedel DEM, longer set (mature)",
+            Fig8aSet::PaperTable2 => ("Table 2", "(the paper, Yade)"),
+            Fig8aSet::FirstGeneration => ("riedel DEM,", "first generation"),
+            Fig8aSet::LongerSet => ("riedel DEM,", "longer set (mature)"),
         }
     }
     fn colour(self) -> RGBColor {
@@ -83,18 +85,18 @@ pub fn table2_points(table2: &EchelonSet) -> Vec<Fig8aPoint> {
 /// Render the figure. Unstable points are drawn hollow and listed as such in the legend.
 pub fn fig8a_svg(points: &[Fig8aPoint], title: &str) -> Result<String, PlotError> {
     let mut buf = String::new();
-    draw(&mut buf, points, title).map_err(|e| PlotError::new(FIG, e))?;
-    Ok(buf)
+    let overlay = draw(&mut buf, points, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(finish(&buf, &[overlay]))
 }
 
 fn draw<'a>(
     buf: &'a mut String,
     points: &[Fig8aPoint],
     title: &str,
-) -> Result<(), Box<dyn std::error::Error + 'a>> {
-    let root = SVGBackend::with_string(buf, (900, 640)).into_drawing_area();
+) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (1000, 700)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (main, side) = root.split_horizontally(660);
+    let (main, side) = root.split_horizontally(760);
     let hi = |p: &Fig8aPoint| p.s_over_t + p.s_over_t_sd.unwrap_or(0.0);
     let y_max = points
         .iter()
@@ -108,12 +110,22 @@ fn draw<'a>(
         .fold(50.0f64, f64::max)
         .min(90.0);
     let x_max = (x_max / 10.0).ceil() * 10.0;
+    // From the 10° below the data (the law's foot at ω → 0 says nothing about these points).
+    let x_min = points
+        .iter()
+        .map(|p| p.omega_deg - p.omega_sd_deg.unwrap_or(0.0))
+        .fold(f64::INFINITY, f64::min);
+    let x_min = if x_min.is_finite() {
+        ((x_min - 3.0) / 10.0).floor().max(0.0) * 10.0
+    } else {
+        0.0
+    };
     let mut chart = ChartBuilder::on(&main)
         .caption(title, ("sans-serif", 17))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(56)
-        .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
+        .build_cartesian_2d(x_min..x_max, 0f64..y_max)?;
     chart
         .configure_mesh()
         .disable_x_mesh()
@@ -126,36 +138,24 @@ fn draw<'a>(
         .y_label_formatter(&|v| format!("{v:.1}"))
         .draw()?;
     let law = ArctanLaw::PUBLISHED;
-    chart.draw_series(DashedLineSeries::new(
-        (0..=400)
-            .map(|i| i as f64 * x_max / 400.0)
-            .map(|d| (d, law.eval(d.to_radians()))),
-        7,
-        5,
-        BLACK.stroke_width(1),
-    ))?;
+    let frame = Frame::of(&chart);
+    mark(&mut chart)?;
+    let mut overlay = Overlay::new(frame);
+    let curve: Vec<(f64, f64)> = (0..=600)
+        .map(|i| x_min + i as f64 * (x_max - x_min) / 600.0)
+        .map(|d| (d, law.eval(d.to_radians())))
+        .collect();
+    overlay.line(&curve, BLACK, 1.2, Some((6.0, 4.0)));
     for p in points {
         let c = p.set.colour();
-        if let Some(sd) = p.s_over_t_sd {
-            chart.draw_series(std::iter::once(ErrorBar::new_vertical(
-                p.omega_deg,
-                (p.s_over_t - sd).max(0.0),
-                p.s_over_t,
-                p.s_over_t + sd,
-                c.stroke_width(1),
-                6,
-            )))?;
-        }
-        if let Some(sd) = p.omega_sd_deg {
-            chart.draw_series(std::iter::once(ErrorBar::new_horizontal(
-                p.s_over_t,
-                p.omega_deg - sd,
-                p.omega_deg,
-                p.omega_deg + sd,
-                c.stroke_width(1),
-                6,
-            )))?;
-        }
+        error_bars(
+            &mut chart,
+            (p.omega_deg, p.s_over_t),
+            p.omega_sd_deg,
+            p.s_over_t_sd,
+            0.0,
+            c.mix(0.7).stroke_width(1),
+        )?;
         let style = if p.stable {
             c.filled()
         } else {
@@ -192,31 +192,61 @@ fn draw<'a>(
             }
         }
     }
-    // Labels: the id beside each point, moved down until it overlaps no earlier label.
-    let font = ("sans-serif", 11).into_font();
-    let mut boxes: Vec<(i32, i32, i32, i32)> = Vec::new();
+    // Labels: the id beside each point, where it hits no other label, marker or error bar.
+    let mut placer = Placer::new(frame.area());
     for p in points {
-        let (px, py) = chart.backend_coord(&(p.omega_deg, p.s_over_t));
-        let text = p.id.replace("Tref", "T");
-        let w = (text.chars().count() as i32) * 7 + 4;
-        let h = 13;
-        let mut y = py - 14;
-        let x = px + 7;
-        for _ in 0..20 {
-            let clash = boxes
-                .iter()
-                .any(|b| x < b.2 && x + w > b.0 && y < b.3 && y + h > b.1);
-            if !clash {
-                break;
-            }
-            y += h;
+        let (x, y) = frame.px((p.omega_deg, p.s_over_t));
+        placer.block(Rect {
+            x0: x - 7.0,
+            y0: y - 7.0,
+            x1: x + 7.0,
+            y1: y + 7.0,
+        });
+        if let Some(sd) = p.s_over_t_sd {
+            let (_, y0) = frame.px((p.omega_deg, p.s_over_t + sd));
+            let (_, y1) = frame.px((p.omega_deg, (p.s_over_t - sd).max(0.0)));
+            placer.block(Rect {
+                x0: x - 3.5,
+                y0,
+                x1: x + 3.5,
+                y1,
+            });
         }
-        boxes.push((x, y, x + w, y + h));
-        main.draw(&Text::new(
-            text,
-            (x, y),
-            font.clone().color(&p.set.colour()),
-        ))?;
+        if let Some(sd) = p.omega_sd_deg {
+            let (x0, _) = frame.px((p.omega_deg - sd, p.s_over_t));
+            let (x1, _) = frame.px((p.omega_deg + sd, p.s_over_t));
+            placer.block(Rect {
+                x0,
+                y0: y - 3.5,
+                x1,
+                y1: y + 3.5,
+            });
+        }
+    }
+    let mut left_out = 0;
+    for p in points {
+        let at = frame.px((p.omega_deg, p.s_over_t));
+        let text = p.id.replace("Tref", "T");
+        let place = placer.place(at, &text, 11.0, 8.0);
+        if !place.free {
+            left_out += 1;
+            continue;
+        }
+        if place.far {
+            root.draw(&PathElement::new(
+                vec![
+                    (at.0.round() as i32, at.1.round() as i32),
+                    (place.x, place.y),
+                ],
+                p.set.colour().mix(0.5).stroke_width(1),
+            ))?;
+        }
+        draw_placed(
+            &root,
+            &text,
+            place,
+            ("sans-serif", 11).into_font().color(&p.set.colour()),
+        )?;
     }
     // Legend, outside the data.
     let lf = ("sans-serif", 13).into_font();
@@ -240,8 +270,7 @@ fn draw<'a>(
             Fig8aSet::FirstGeneration => side.draw(&Circle::new((16, y), 5, c.filled()))?,
             Fig8aSet::LongerSet => side.draw(&TriangleMarker::new((16, y), 7, c.filled()))?,
         }
-        let label = set.label();
-        let (a, b) = label.split_once(", ").unwrap_or((label, ""));
+        let (a, b) = set.legend_lines();
         side.draw(&Text::new(a.to_string(), (30, y - 7), lf.clone()))?;
         if !b.is_empty() {
             side.draw(&Text::new(b.to_string(), (30, y + 8), lf.clone()))?;
@@ -270,8 +299,19 @@ fn draw<'a>(
         side.draw(&Text::new(line, (8, y), lf.clone()))?;
         y += 16;
     }
+    if left_out > 0 {
+        y += 8;
+        for line in [
+            format!("{left_out} labels left out"),
+            "(no free place; every point".to_string(),
+            "is in fig8a_points.csv)".to_string(),
+        ] {
+            side.draw(&Text::new(line, (8, y), lf.clone()))?;
+            y += 16;
+        }
+    }
     root.present()?;
-    Ok(())
+    Ok(overlay)
 }
 
 #[cfg(test)]
@@ -313,5 +353,7 @@ mod tests {
         assert_eq!(texts.iter().filter(|t| *t == "PSS_T").count(), 3);
         assert!(texts.iter().any(|t| t == "hollow: unstable"));
         assert!(texts.iter().any(|t| t == "longer set (mature)"));
+        let problems = super::super::svg::text_problems(&svg);
+        assert!(problems.is_empty(), "{problems:?}");
     }
 }

@@ -5,6 +5,7 @@ pub mod fig7;
 pub mod fig8;
 pub mod fig8a;
 pub mod resolution;
+pub mod svg;
 pub mod tables;
 pub mod thickness;
 pub mod topview;

@@ -5,11 +5,7 @@ use crate::fit::{Bootstrap, FitResult};
 use crate::law::{ArctanLaw, PARAM_NAMES};
 
 fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v}")
-    } else {
-        String::new()
-    }
+    crate::numbers::cell(v)
 }
 
 /// One row per bootstrap replicate: `replicate,a,b,c,d,rss,converged,at_edge,iterations`.
@@ -63,19 +59,13 @@ pub fn rss_of(law: &ArctanLaw, set: &EchelonSet) -> (f64, f64) {
     (rss, (rss / set.len().max(1) as f64).sqrt())
 }
 
-/// The fit summary: one row per (fit, parameter), the published constant beside each estimate,
-/// plus a `published` fit whose RSS is that of the paper's constants on the same data.
+/// The fit summary, one row per fit (tidy: fit-level facts only), with a `published` row whose
+/// RSS is that of the paper's constants on the same data. The parameters are in
+/// [`fit_parameters_csv`].
 pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "fit",
-        "parameter",
-        "published",
-        "estimate",
-        "stderr",
-        "ci95_lo",
-        "ci95_hi",
-        "free",
         "n_points",
         "rss",
         "rmse",
@@ -87,8 +77,63 @@ pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
         "at_edge",
     ])
     .expect("in-memory");
-    let publ = ArctanLaw::PUBLISHED.to_array();
     let (prss, prmse) = rss_of(&ArctanLaw::PUBLISHED, set);
+    w.write_record([
+        "published".to_string(),
+        set.len().to_string(),
+        num(prss),
+        num(prmse),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+    ])
+    .expect("in-memory");
+    for nf in fits {
+        let f = nf.fit;
+        let (reps, failed, edge) = match &f.bootstrap {
+            Some(b) => (
+                b.replicates.to_string(),
+                b.failed.to_string(),
+                b.at_edge.to_string(),
+            ),
+            None => Default::default(),
+        };
+        w.write_record([
+            nf.name.to_string(),
+            f.n_points.to_string(),
+            num(f.rss),
+            num(f.rmse),
+            num(f.r2),
+            f.converged.to_string(),
+            f.iterations.to_string(),
+            reps,
+            failed,
+            edge,
+        ])
+        .expect("in-memory");
+    }
+    String::from_utf8(w.into_inner().expect("flush")).expect("utf-8")
+}
+
+/// The parameters of each fit, one row per (fit, parameter), the published constant beside
+/// each estimate; a `published` fit holds the constants themselves.
+pub fn fit_parameters_csv(fits: &[NamedFit]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "fit",
+        "parameter",
+        "published",
+        "estimate",
+        "stderr",
+        "ci95_lo",
+        "ci95_hi",
+        "free",
+    ])
+    .expect("in-memory");
+    let publ = ArctanLaw::PUBLISHED.to_array();
     for (k, name) in PARAM_NAMES.iter().enumerate() {
         w.write_record([
             "published".to_string(),
@@ -99,15 +144,6 @@ pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
             String::new(),
             String::new(),
             "false".into(),
-            set.len().to_string(),
-            num(prss),
-            num(prmse),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
         ])
         .expect("in-memory");
     }
@@ -117,16 +153,10 @@ pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
         let se = f.stderr.to_array();
         let free = f.free.to_array();
         for k in 0..4 {
-            let (lo, hi, reps, failed, edge) = match &f.bootstrap {
+            let (lo, hi) = match &f.bootstrap {
                 Some(b) => {
                     let c = b.ci95.to_array()[k];
-                    (
-                        num(c[0]),
-                        num(c[1]),
-                        b.replicates.to_string(),
-                        b.failed.to_string(),
-                        b.at_edge.to_string(),
-                    )
+                    (num(c[0]), num(c[1]))
                 }
                 None => Default::default(),
             };
@@ -139,15 +169,6 @@ pub fn fit_summary_csv(fits: &[NamedFit], set: &EchelonSet) -> String {
                 lo,
                 hi,
                 free[k].to_string(),
-                f.n_points.to_string(),
-                num(f.rss),
-                num(f.rmse),
-                num(f.r2),
-                f.converged.to_string(),
-                f.iterations.to_string(),
-                reps,
-                failed,
-                edge,
             ])
             .expect("in-memory");
         }

@@ -1,8 +1,10 @@
 //! Reports of the thickness inversion, rendered into strings (the CLI writes them):
 //! - [`thickness_csv`]: `reports/thickness.csv`, one row per system (interval, band, paper's
 //!   range, independent estimates, discrepancy flag), lengths in metres;
-//! - [`table3_csv`]: `reports/table3_reproduction.csv`, the paper's Table 3 beside ours, in km
-//!   as the table prints them;
+//! - [`estimates_csv`]: `reports/thickness_estimates.csv`, one row per (system, independent
+//!   estimate), with whether it overlaps our 95 % band;
+//! - [`table3_csv`]: `reports/table3_reproduction.csv`, the paper's Table 3 beside ours, in metres
+//!   like every length of the reports (the paper prints km; `paper_printed` keeps its text);
 //! - [`thickness_bands_svg`]: `reports/thickness_bands.svg`, per system our 95 % and 68 % band
 //!   and median, our interval, the paper's range and the independent estimates, grouped by
 //!   body, on a log thickness axis.
@@ -12,6 +14,7 @@ use plotters::coord::combinators::IntoLogRange;
 use plotters::prelude::*;
 use serde::Serialize;
 
+use super::svg::{Entry, Key, legend};
 use crate::inversion::{Body, SystemResult};
 
 /// `x` rounded to `step` (a power of ten, e.g. 0.1), without binary residue such as 6205.200000000001.
@@ -73,8 +76,6 @@ pub struct ThicknessRow {
     pub n_estimates: usize,
     /// Of those, how many overlap our 95 % band.
     pub n_estimates_overlapping_band95: usize,
-    /// The estimates in words: `source: lo-hi m (quantity)`, separated by `; `.
-    pub independent_estimates: String,
     /// Section of the paper.
     pub section: String,
     /// Warnings about the law on this system (ω outside the fit's data, a fit at the edge),
@@ -88,11 +89,6 @@ impl ThicknessRow {
         let s = &r.system;
         let q = r.band.quantiles;
         let m = |x: f64| round_to(x, 0.1);
-        let est: Vec<String> = s
-            .estimates
-            .iter()
-            .map(|e| format!("{}: {}-{} m ({})", e.source, e.lo_m, e.hi_m, e.quantity))
-            .collect();
         let overlapping = s
             .estimates
             .iter()
@@ -129,7 +125,6 @@ impl ThicknessRow {
             seed: r.options.seed,
             n_estimates: s.estimates.len(),
             n_estimates_overlapping_band95: overlapping,
-            independent_estimates: est.join("; "),
             section: s.section.clone(),
             warnings: r.warnings.join("; "),
         }
@@ -147,10 +142,10 @@ fn to_csv<T: Serialize>(rows: &[T], header: &[&str]) -> Result<String> {
         w.serialize(r)?;
     }
     let bytes = w.into_inner().context("cannot finish the CSV")?;
-    String::from_utf8(bytes).context("CSV is not UTF-8")
+    String::from_utf8(crate::numbers::tidy_csv(&bytes)).context("CSV is not UTF-8")
 }
 
-const THICKNESS_HEADER: [&str; 28] = [
+const THICKNESS_HEADER: [&str; 27] = [
     "id",
     "body",
     "name",
@@ -176,7 +171,6 @@ const THICKNESS_HEADER: [&str; 28] = [
     "seed",
     "n_estimates",
     "n_estimates_overlapping_band95",
-    "independent_estimates",
     "section",
     "warnings",
 ];
@@ -187,41 +181,87 @@ pub fn thickness_csv(results: &[SystemResult]) -> Result<String> {
     to_csv(&rows, &THICKNESS_HEADER)
 }
 
-/// One row of `reports/table3_reproduction.csv`. Lengths \[km\] as Table 3 prints them.
+/// One row of `reports/thickness_estimates.csv`: an independent estimate of one system.
+#[derive(Debug, Clone, Serialize)]
+pub struct EstimateRow {
+    /// System id (as in thickness.csv).
+    pub system_id: String,
+    /// What was estimated (e.g. `seismogenic_depth`, `elastic_thickness`).
+    pub quantity: String,
+    /// Lower end \[m\].
+    pub lo_m: f64,
+    /// Upper end \[m\].
+    pub hi_m: f64,
+    /// Who estimated it.
+    pub source: String,
+    /// Whether [lo, hi] overlaps our 95 % band.
+    pub overlaps_band95: bool,
+}
+
+/// `reports/thickness_estimates.csv` as text: one row per (system, independent estimate).
+pub fn estimates_csv(results: &[SystemResult]) -> Result<String> {
+    let rows: Vec<EstimateRow> = results
+        .iter()
+        .flat_map(|r| {
+            let q = r.band.quantiles;
+            r.system.estimates.iter().map(move |e| EstimateRow {
+                system_id: r.system.id.clone(),
+                quantity: e.quantity.clone(),
+                lo_m: e.lo_m,
+                hi_m: e.hi_m,
+                source: e.source.clone(),
+                overlaps_band95: e.hi_m >= q.p2_5 && e.lo_m <= q.p97_5,
+            })
+        })
+        .collect();
+    to_csv(
+        &rows,
+        &[
+            "system_id",
+            "quantity",
+            "lo_m",
+            "hi_m",
+            "source",
+            "overlaps_band95",
+        ],
+    )
+}
+
+/// One row of `reports/table3_reproduction.csv`. Lengths \[m\] (Table 3 prints km).
 #[derive(Debug, Clone, Serialize)]
 pub struct Table3Row {
     /// Fault.
     pub fault: String,
-    /// Average segment length L \[km\].
-    pub segment_length_mean_km: f64,
-    /// Its standard deviation \[km\].
-    pub segment_length_sd_km: f64,
+    /// Average segment length L \[m\].
+    pub segment_length_mean_m: f64,
+    /// Its standard deviation \[m\].
+    pub segment_length_sd_m: f64,
     /// Mean angle \[deg\].
     pub omega_mean_deg: f64,
-    /// The paper's predicted thickness as printed \[km\].
+    /// The paper's predicted thickness as printed \[m\].
     pub paper_printed: String,
-    /// Ours, (L − sd)/f(ω̄) \[km\].
-    pub ours_lo_km: f64,
-    /// Ours, (L + sd)/f(ω̄) \[km\].
-    pub ours_hi_km: f64,
+    /// Ours, (L − sd)/f(ω̄) \[m\].
+    pub ours_lo_m: f64,
+    /// Ours, (L + sd)/f(ω̄) \[m\].
+    pub ours_hi_m: f64,
     /// Lower bound difference \[%\].
     pub lo_diff_pct: Option<f64>,
     /// Upper bound difference \[%\].
     pub hi_diff_pct: Option<f64>,
     /// Whether ours reproduces the printed range.
     pub reproduced: Option<bool>,
-    /// Seismogenic depth, lower end \[km\].
-    pub seismogenic_depth_lo_km: Option<f64>,
-    /// Seismogenic depth, upper end \[km\].
-    pub seismogenic_depth_hi_km: Option<f64>,
+    /// Seismogenic depth, lower end \[m\].
+    pub seismogenic_depth_lo_m: Option<f64>,
+    /// Seismogenic depth, upper end \[m\].
+    pub seismogenic_depth_hi_m: Option<f64>,
     /// Source of the seismogenic depth.
     pub seismogenic_depth_source: String,
-    /// Our band, 2.5 % \[km\].
-    pub band_p2_5_km: f64,
-    /// Our band, median \[km\].
-    pub band_p50_km: f64,
-    /// Our band, 97.5 % \[km\].
-    pub band_p97_5_km: f64,
+    /// Our band, 2.5 % \[m\].
+    pub band_p2_5_m: f64,
+    /// Our band, median \[m\].
+    pub band_p50_m: f64,
+    /// Our band, 97.5 % \[m\].
+    pub band_p97_5_m: f64,
     /// The law used (`paper`, or the label of the fit).
     pub law: String,
     /// Warnings about the law on this system ("; "-separated).
@@ -230,7 +270,7 @@ pub struct Table3Row {
 
 /// `reports/table3_reproduction.csv` as text: the systems whose `section` cites Table 3.
 pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
-    let km = |x: f64| round_to(x / 1000.0, 0.001);
+    let m = |x: f64| round_to(x, 0.1);
     let rows: Vec<Table3Row> = results
         .iter()
         .filter(|r| r.system.section.contains("Table 3"))
@@ -243,25 +283,25 @@ pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
             let rep = r.reproduction.as_ref();
             Table3Row {
                 fault: s.name.clone(),
-                segment_length_mean_km: km(s.spacing.centre()),
-                segment_length_sd_km: km(s.spacing.centre() - s.spacing.ends().0),
+                segment_length_mean_m: m(s.spacing.centre()),
+                segment_length_sd_m: m(s.spacing.centre() - s.spacing.ends().0),
                 omega_mean_deg: round_to(s.omega.centre().to_degrees(), 1e-6),
                 paper_printed: s
                     .paper
                     .as_ref()
                     .map(|p| p.printed.clone())
                     .unwrap_or_default(),
-                ours_lo_km: km(r.interval.lo_m),
-                ours_hi_km: km(r.interval.hi_m),
+                ours_lo_m: m(r.interval.lo_m),
+                ours_hi_m: m(r.interval.hi_m),
                 lo_diff_pct: rep.map(|x| round_to(100.0 * x.lo.rel_diff, 0.01)),
                 hi_diff_pct: rep.map(|x| round_to(100.0 * x.hi.rel_diff, 0.01)),
                 reproduced: rep.map(|x| x.reproduced()),
-                seismogenic_depth_lo_km: seis.map(|e| km(e.lo_m)),
-                seismogenic_depth_hi_km: seis.map(|e| km(e.hi_m)),
+                seismogenic_depth_lo_m: seis.map(|e| m(e.lo_m)),
+                seismogenic_depth_hi_m: seis.map(|e| m(e.hi_m)),
                 seismogenic_depth_source: seis.map(|e| e.source.clone()).unwrap_or_default(),
-                band_p2_5_km: km(r.band.quantiles.p2_5),
-                band_p50_km: km(r.band.quantiles.p50),
-                band_p97_5_km: km(r.band.quantiles.p97_5),
+                band_p2_5_m: m(r.band.quantiles.p2_5),
+                band_p50_m: m(r.band.quantiles.p50),
+                band_p97_5_m: m(r.band.quantiles.p97_5),
                 law: r.law.clone(),
                 warnings: r.warnings.join("; "),
             }
@@ -271,21 +311,21 @@ pub fn table3_csv(results: &[SystemResult]) -> Result<String> {
         &rows,
         &[
             "fault",
-            "segment_length_mean_km",
-            "segment_length_sd_km",
+            "segment_length_mean_m",
+            "segment_length_sd_m",
             "omega_mean_deg",
             "paper_printed",
-            "ours_lo_km",
-            "ours_hi_km",
+            "ours_lo_m",
+            "ours_hi_m",
             "lo_diff_pct",
             "hi_diff_pct",
             "reproduced",
-            "seismogenic_depth_lo_km",
-            "seismogenic_depth_hi_km",
+            "seismogenic_depth_lo_m",
+            "seismogenic_depth_hi_m",
             "seismogenic_depth_source",
-            "band_p2_5_km",
-            "band_p50_km",
-            "band_p97_5_km",
+            "band_p2_5_m",
+            "band_p50_m",
+            "band_p97_5_m",
             "law",
             "warnings",
         ],
@@ -328,6 +368,47 @@ fn layout(results: &[SystemResult]) -> Layout {
         rows,
         height: y + 0.3,
     }
+}
+
+/// The 1-2-5 step at or above (`up`) or at or below `v` > 0.
+fn nice(v: f64, up: bool) -> f64 {
+    let e = 10f64.powf(v.log10().floor());
+    let steps = [1.0, 2.0, 5.0, 10.0];
+    if up {
+        steps
+            .iter()
+            .map(|k| k * e)
+            .find(|x| *x >= v * (1.0 - 1e-12))
+            .unwrap_or(10.0 * e)
+    } else {
+        steps
+            .iter()
+            .rev()
+            .map(|k| k * e)
+            .find(|x| *x <= v * (1.0 + 1e-12))
+            .unwrap_or(e)
+    }
+}
+
+/// "Beavan et al. (2012)" → "Beavan 2012", "Nazareth and Hauksson (2004)" → "Nazareth &
+/// Hauksson 2004"; other sources cut to 24 characters.
+fn short_source(s: &str) -> String {
+    if s.contains("; ") {
+        return s
+            .split("; ")
+            .map(short_source)
+            .collect::<Vec<_>>()
+            .join("; ");
+    }
+    let s = s.trim();
+    if let (Some(i), true) = (s.rfind(" ("), s.ends_with(')')) {
+        let year = &s[i + 2..s.len() - 1];
+        let who = s[..i].replace(" et al.", "").replace(" and ", " & ");
+        if year.len() == 4 && year.chars().all(|c| c.is_ascii_digit()) {
+            return format!("{who} {year}");
+        }
+    }
+    s.chars().take(24).collect()
 }
 
 /// Colours of the figure's elements.
@@ -375,19 +456,18 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
     if !lo.is_finite() {
         (lo, hi) = (1.0, 10.0);
     }
-    let (x_lo, x_hi) = (
-        10f64.powf((lo / 1.3).log10().floor()),
-        10f64.powf((hi * 1.3).log10().ceil()),
-    );
+    // The axis ends at the 1-2-5 steps just outside the data (not whole decades: an axis to
+    // 1000 km for data up to 140 km left a third of the figure empty).
+    let (x_lo, x_hi) = (nice(lo / 1.15, false), nice(hi * 1.15, true));
 
     let width = 1100u32;
     let row_px = 34.0;
-    let height = (lay.height * row_px + 170.0).round() as u32;
+    let height = (lay.height * row_px + 210.0).round() as u32;
     let mut svg = String::new();
     {
         let whole = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         whole.fill(&WHITE)?;
-        let (root, legend) = whole.split_vertically(height - 56);
+        let (root, legend_area) = whole.split_vertically(height - 96);
         let mut chart = ChartBuilder::on(&root)
             .caption(caption(results), ("sans-serif", 17))
             .margin_top(10)
@@ -427,13 +507,51 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
                 RGBColor(190, 190, 190),
             )))?;
         }
+        // A range drawn as a line; one narrower than 3 px (a single value) gets a tick across it
+        // so that it stays visible.
+        macro_rules! range {
+            ($lo:expr, $hi:expr, $y:expr, $c:expr, $w:expr) => {{
+                let a = chart.backend_coord(&($lo, $y));
+                let b = chart.backend_coord(&($hi, $y));
+                root.draw(&PathElement::new(vec![a, b], $c.stroke_width($w)))?;
+                if (b.0 - a.0).abs() < 3 {
+                    let m = (a.0 + b.0) / 2;
+                    root.draw(&PathElement::new(
+                        vec![(m, a.1 - 5), (m, a.1 + 5)],
+                        $c.stroke_width(2),
+                    ))?;
+                }
+            }};
+        }
+        let small_grey = ("sans-serif", 11).into_font().color(&RGBColor(90, 90, 90));
         for (r, &y) in results.iter().zip(&lay.rows) {
             let km = |v: f64| v / 1000.0;
             let s = &r.system;
             let flagged = r.reproduction.as_ref().is_some_and(|x| !x.reproduced());
             let (_, py) = chart.backend_coord(&(x_lo, -y));
-            let label: String = s.name.chars().take(46).collect();
-            root.draw(&Text::new(label, (26, py - 7), label_font.clone()))?;
+            let label: String = s.name.chars().take(44).collect();
+            let sources: Vec<String> = s
+                .estimates
+                .iter()
+                .map(|e| short_source(&e.source))
+                .collect();
+            let ly = if sources.is_empty() { py - 7 } else { py - 13 };
+            root.draw(&Text::new(label, (26, ly), label_font.clone()))?;
+            if !sources.is_empty() {
+                // The estimates' sources, in the order of their green bars (top to bottom).
+                // Whole sources only, as many as fit in the label column (52 characters).
+                let mut text = String::from("estimates:");
+                for (k, src) in sources.iter().enumerate() {
+                    let sep = if k == 0 { " " } else { "; " };
+                    if k > 0 && text.chars().count() + sep.len() + src.chars().count() > 50 {
+                        text.push_str(" …");
+                        break;
+                    }
+                    text.push_str(sep);
+                    text.push_str(src);
+                }
+                root.draw(&Text::new(text, (26, py + 3), small_grey.clone()))?;
+            }
             if flagged {
                 root.draw(&Text::new(
                     "*",
@@ -474,17 +592,11 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
             )))?;
             // Our interval.
             let yi = -y + 0.08;
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(km(r.interval.lo_m), yi), (km(r.interval.hi_m), yi)],
-                INTERVAL.stroke_width(3),
-            )))?;
+            range!(km(r.interval.lo_m), km(r.interval.hi_m), yi, INTERVAL, 3);
             // The paper's range.
             if let Some(p) = &s.paper {
                 let yp = -y - 0.12;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(km(p.lo_m), yp), (km(p.hi_m), yp)],
-                    PAPER.stroke_width(3),
-                )))?;
+                range!(km(p.lo_m), km(p.hi_m), yp, PAPER, 3);
             }
             // Independent estimates.
             for (j, e) in s.estimates.iter().enumerate() {
@@ -504,39 +616,52 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<String> {
             }
         }
 
-        // Legend, below the axis.
-        let mut ly = 14;
-        let mut lx = 40;
-        let entries: [(&str, RGBColor, u32); 6] = [
-            (
-                "ours: 95 % band (thin), 68 % (thick), median (dot)",
-                BAND,
-                5,
+        // Legend, below the axis, with the marks the plot draws.
+        let entries = [
+            Entry::new(
+                Key::Line {
+                    colour: BAND,
+                    width: 7,
+                    dashed: false,
+                },
+                "ours: 68 % band (thick), 95 % (thin), median (ring)",
             ),
-            ("ours: interval (paper's arithmetic)", INTERVAL, 3),
-            ("paper's printed range", PAPER, 3),
-            ("independent estimates", ESTIMATE, 3),
-            ("* printed range not reproduced", FLAG, 0),
-            ("! law warning (see thickness.csv)", WARN, 0),
+            Entry::new(
+                Key::Line {
+                    colour: INTERVAL,
+                    width: 3,
+                    dashed: false,
+                },
+                "ours: interval (the paper's arithmetic)",
+            ),
+            Entry::new(
+                Key::Line {
+                    colour: PAPER,
+                    width: 3,
+                    dashed: false,
+                },
+                "the paper's printed range",
+            ),
+            Entry::new(
+                Key::Line {
+                    colour: ESTIMATE,
+                    width: 3,
+                    dashed: false,
+                },
+                "independent estimate, a range (sources under each name)",
+            ),
+            Entry::new(
+                Key::Diamond(ESTIMATE),
+                "independent estimate, a single value",
+            ),
+            Entry::new(
+                Key::None,
+                "a range of one value is drawn with a tick across it",
+            ),
+            Entry::new(Key::None, "* (red) printed range not reproduced"),
+            Entry::new(Key::None, "! (purple) law warning (see thickness.csv)"),
         ];
-        for (k, (text, colour, w)) in entries.into_iter().enumerate() {
-            if k == 2 {
-                ly += 22;
-                lx = 40;
-            }
-            if w > 0 {
-                legend.draw(&PathElement::new(
-                    vec![(lx, ly), (lx + 24, ly)],
-                    colour.stroke_width(w),
-                ))?;
-            }
-            legend.draw(&Text::new(
-                text,
-                (lx + 30, ly - 7),
-                ("sans-serif", 12).into_font().color(&colour),
-            ))?;
-            lx += 30 + 7 * text.chars().count() as i32 + 24;
-        }
+        legend(&legend_area, &entries, (40, 6), 520, 2, 13)?;
         whole.present()?;
     }
     Ok(svg)
@@ -553,6 +678,39 @@ mod tests {
         assert_eq!(table3_csv(&[]).unwrap().lines().count(), 1);
         let svg = thickness_bands_svg(&[]).unwrap();
         assert!(roxmltree::Document::parse(&svg).is_ok());
+    }
+
+    #[test]
+    fn axis_ends_and_source_labels() {
+        assert_eq!(nice(140.0 * 1.15, true), 200.0);
+        assert_eq!(nice(1.45 / 1.15, false), 1.0);
+        assert_eq!(nice(0.37, false), 0.2);
+        assert_eq!(nice(5.0, true), 5.0);
+        assert_eq!(short_source("Beavan et al. (2012)"), "Beavan 2012");
+        assert_eq!(
+            short_source("Nazareth and Hauksson (2004)"),
+            "Nazareth & Hauksson 2004"
+        );
+        assert_eq!(short_source("Kalousova (2017)"), "Kalousova 2017");
+        assert_eq!(short_source("field notes"), "field notes");
+        assert_eq!(
+            short_source("Nazareth and Hauksson (2004); Magistrale et al. (1989)"),
+            "Nazareth & Hauksson 2004; Magistrale 1989"
+        );
+    }
+
+    #[test]
+    fn the_figure_is_readable_and_a_single_value_range_is_visible() {
+        let cat = crate::inversion::Catalogue::paper();
+        let law = crate::inversion::LawSource::Published;
+        let opts = crate::inversion::BandOptions::new(2000, 1).unwrap();
+        let results = crate::inversion::invert_catalogue(&cat, &law, &opts).unwrap();
+        let svg = thickness_bands_svg(&results).unwrap();
+        let problems = super::super::svg::text_problems(&svg);
+        assert!(problems.is_empty(), "{problems:?}");
+        // Ganymede's and Enceladus's estimates include single values: a diamond in the legend.
+        assert!(svg.contains("independent estimate, a single value"));
+        assert!(svg.contains("Beavan 2012"));
     }
 
     #[test]

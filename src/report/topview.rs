@@ -8,6 +8,7 @@
 use plotters::prelude::*;
 
 use super::PlotError;
+use super::svg::{Entry, Key, legend};
 use crate::dem::cracks::{CrackEvent, CrackKind};
 use crate::dem::measure::track::OffsetSets;
 use crate::dem::measure::{Measurement, Region};
@@ -32,7 +33,7 @@ const MARGIN: u32 = 15;
 const LEFT: u32 = 70;
 const BOTTOM: u32 = 50;
 const TITLE_H: u32 = 40;
-const PANEL_W: u32 = 330;
+const PANEL_W: u32 = 390;
 
 /// What the top view shows: the box, the slab and the notch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +60,9 @@ pub struct TopView {
     pub show_deep: bool,
     /// The measured region: everything of the box outside it is shaded as excluded.
     pub measured: Option<Region>,
+    /// Whether the measurement passed its stability rule (None: not checked). An unstable one
+    /// is marked on the figure.
+    pub stable: Option<bool>,
 }
 
 /// What is drawn over the cracks.
@@ -95,6 +99,15 @@ impl TopView {
             notch_y_max_m: y_m.1,
             show_deep: false,
             measured: None,
+            stable: None,
+        }
+    }
+
+    /// The same view, marked stable or not.
+    pub fn with_stability(self, stable: bool) -> Self {
+        TopView {
+            stable: Some(stable),
+            ..self
         }
     }
 
@@ -187,11 +200,20 @@ fn sig(x: f64) -> String {
     format!("{x:.d$}")
 }
 
-/// "mean ± sd", both with the mean's decimals.
+/// "mean ± sd", both with the mean's decimals; the mean alone without an sd; "n/a" without a
+/// mean.
 fn pm(mean: Option<f64>, sd: Option<f64>) -> String {
     let d = mean.map_or(0, decimals);
-    let f = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.d$}"));
-    format!("{} ± {}", f(mean), f(sd))
+    pm_fixed(mean, sd, d)
+}
+
+/// "mean ± sd" with `d` decimals, as [`pm`].
+fn pm_fixed(mean: Option<f64>, sd: Option<f64>, d: usize) -> String {
+    match (mean, sd) {
+        (None, _) => "n/a".to_string(),
+        (Some(m), None) => format!("{m:.d$}"),
+        (Some(m), Some(s)) => format!("{m:.d$} ± {s:.d$}"),
+    }
 }
 
 fn opt_sig(v: Option<f64>) -> String {
@@ -343,90 +365,154 @@ fn draw<'a>(
         }
     }
 
-    // Scale bar of length T, lower right inside the plot.
-    let x1 = view.x_max_m - 0.05 * dx;
-    let x0 = x1 - view.thickness_m;
-    let yb = view.y_min_m + 0.04 * dy;
-    chart.draw_series(std::iter::once(PathElement::new(
-        vec![(x0, yb), (x1, yb)],
-        BLACK.stroke_width(4),
-    )))?;
-    chart.draw_series(std::iter::once(Text::new(
-        format!("T = {} m", sig(view.thickness_m)),
-        (x0, yb + 0.035 * dy),
-        ("sans-serif", 13).into_font(),
-    )))?;
+    // Shear sense: a half-arrow on each side of the fault, near the box's ends (dextral: the
+    // half x < 0 moves towards +y).
+    for (x, up) in [
+        (view.x_min_m + 0.12 * dx, true),
+        (view.x_max_m - 0.12 * dx, false),
+    ] {
+        // 40 px long about y_max − 0.1·Δy, tip up (towards +y) on the left half, down on the
+        // right.
+        let (tip, tail, head) = if up { (-20, 20, 9) } else { (20, -20, -9) };
+        let st = BLACK.stroke_width(2);
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((x, view.y_max_m - 0.1 * dy))
+                + PathElement::new(vec![(0, tail), (0, tip)], st)
+                + Polygon::new(
+                    vec![(0, tip - head / 3), (-5, tip + head), (5, tip + head)],
+                    BLACK.filled(),
+                ),
+        ))?;
+    }
+    let px_per_m = {
+        let (a, _) = chart.backend_coord(&(view.x_min_m, 0.0));
+        let (b, _) = chart.backend_coord(&(view.x_max_m, 0.0));
+        (b - a) as f64 / dx
+    };
 
-    // Legend and measurement in the right panel.
-    let font = ("sans-serif", 14).into_font();
+    // Legend (the marks the plot draws), the scale bar and the measurement in the right panel.
+    let font = ("sans-serif", 13).into_font();
     let grey_font = ("sans-serif", 13).into_font().color(&RGBColor(70, 70, 70));
-    let mut y = 30;
+    let tracked = matches!(overlay, Overlay::Tracked(..));
+    let mut entries = vec![
+        Entry::new(
+            Key::Dot {
+                colour: rgb(TENSILE_RGB),
+                filled: true,
+                radius: 3,
+            },
+            format!("mode I, tensile ({n_t} cracks)"),
+        ),
+        Entry::new(
+            Key::Dot {
+                colour: rgb(SHEAR_RGB),
+                filled: true,
+                radius: 3,
+            },
+            format!("mode II, shear ({n_s} cracks)"),
+        ),
+    ];
+    if view.show_deep {
+        entries.push(Entry::new(
+            Key::Dot {
+                colour: RGBColor(170, 170, 170),
+                filled: true,
+                radius: 2,
+            },
+            format!("below the slab ({n_deep} cracks)"),
+        ));
+    }
+    entries.push(Entry::new(
+        Key::Line {
+            colour: RGBColor(60, 60, 60),
+            width: 2,
+            dashed: true,
+        },
+        "fault trace (notch), x = 0",
+    ));
+    if tracked {
+        entries.push(Entry::new(
+            Key::Line {
+                colour: green,
+                width: 2,
+                dashed: false,
+            },
+            "fracture",
+        ));
+        entries.push(Entry::new(
+            Key::Line {
+                colour: green,
+                width: 2,
+                dashed: true,
+            },
+            "arrested fracture",
+        ));
+        entries.push(Entry::new(
+            Key::Line {
+                colour: rgb(LONGER_RGB),
+                width: 4,
+                dashed: false,
+            },
+            "longer fracture",
+        ));
+    } else if m.is_some() {
+        entries.push(Entry::new(
+            Key::Line {
+                colour: green,
+                width: 2,
+                dashed: false,
+            },
+            "fitted fracture",
+        ));
+        entries.push(Entry::new(
+            Key::Line {
+                colour: green,
+                width: 4,
+                dashed: false,
+            },
+            "fitted fracture the spacing uses",
+        ));
+    }
+    if view.measured.is_some() {
+        entries.push(Entry::new(
+            Key::Band {
+                colour: rgb(EXCLUDED_RGB),
+                opacity: 0.25,
+            },
+            "not measured: margins, outside the band",
+        ));
+    }
+    entries.push(Entry::new(
+        Key::None,
+        "arrows: motion of the two halves (dextral)",
+    ));
+    let used = legend(&panel, &entries, (8, 14), PANEL_W as i32, 1, 13)?;
+    let mut y = used.y1 as i32 + 4;
     let line = |y: &mut i32| {
         *y += 22;
         *y
     };
-    let swatch_dot = |y: i32, c: RGBColor| Circle::new((18, y), 4, c.filled());
-    panel.draw(&swatch_dot(y, rgb(TENSILE_RGB)))?;
-    panel.draw(&Text::new(
-        format!("mode I, tensile ({n_t} cracks)"),
-        (32, y - 7),
-        font.clone(),
-    ))?;
+    // Scale bar of length T, at the plot's scale.
     line(&mut y);
-    panel.draw(&swatch_dot(y, rgb(SHEAR_RGB)))?;
-    panel.draw(&Text::new(
-        format!("mode II, shear ({n_s} cracks)"),
-        (32, y - 7),
-        font.clone(),
-    ))?;
-    if view.show_deep {
-        line(&mut y);
-        panel.draw(&swatch_dot(y, RGBColor(170, 170, 170)))?;
-        panel.draw(&Text::new(
-            format!("below the slab ({n_deep} cracks)"),
-            (32, y - 7),
-            font.clone(),
-        ))?;
-    }
-    line(&mut y);
+    let bar = (view.thickness_m * px_per_m).round().max(1.0) as i32;
     panel.draw(&PathElement::new(
-        vec![(8, y), (28, y)],
-        RGBColor(60, 60, 60).stroke_width(2),
+        vec![(8, y), (8 + bar, y)],
+        BLACK.stroke_width(4),
     ))?;
     panel.draw(&Text::new(
-        "fault trace (notch), x = 0",
-        (32, y - 7),
+        format!("T = {} m", sig(view.thickness_m)),
+        (16 + bar, y - 8),
         font.clone(),
     ))?;
-    line(&mut y);
-    panel.draw(&Rectangle::new([(8, y - 2), (28, y + 2)], green.filled()))?;
-    panel.draw(&Text::new(
-        if matches!(overlay, Overlay::Tracked(..)) {
-            "fracture (dashed: arrested)"
-        } else {
-            "fitted fracture (thick: spacing)"
-        },
-        (32, y - 7),
-        font.clone(),
-    ))?;
-    if matches!(overlay, Overlay::Tracked(..)) {
+    if view.stable == Some(false) {
         line(&mut y);
-        panel.draw(&Rectangle::new(
-            [(8, y - 2), (28, y + 2)],
-            rgb(LONGER_RGB).filled(),
-        ))?;
-        panel.draw(&Text::new("longer fracture", (32, y - 7), font.clone()))?;
-    }
-    if view.measured.is_some() {
-        line(&mut y);
-        panel.draw(&Rectangle::new(
-            [(8, y - 6), (28, y + 6)],
-            rgb(EXCLUDED_RGB).mix(0.25).filled(),
-        ))?;
         panel.draw(&Text::new(
-            "not measured: walls' margins, outside the band",
-            (32, y - 7),
-            font.clone(),
+            "UNSTABLE measurement: not a dataset point",
+            (8, y - 7),
+            ("sans-serif", 14)
+                .into_font()
+                .style(FontStyle::Bold)
+                .color(&RGBColor(200, 20, 20)),
         ))?;
     }
     line(&mut y);
@@ -444,24 +530,28 @@ fn draw<'a>(
         let t = m.thickness_m;
         let rows = [
             format!(
-                "ω = {} ± {}° ({} fractures: {} +, {} −)",
-                opt(m.omega_mean_deg, 1),
-                opt(m.omega_sd_deg, 1),
+                "ω = {}° ({} fractures: {} +, {} −)",
+                pm_fixed(m.omega_mean_deg, m.omega_sd_deg, 1),
                 m.n_fractures,
                 m.n_positive,
                 m.n_negative
             ),
-            format!(
-                "S = {} m ({} spacings)",
-                pm(m.spacing_mean_m, m.spacing_sd_m),
-                m.n_spacings
-            ),
-            format!(
-                "S/T = {} ± {} (T = {} m)",
-                opt(m.s_over_t_mean, 2),
-                opt(m.s_over_t_sd, 2),
-                sig(t)
-            ),
+            match m.spacing_mean_m {
+                Some(_) => format!(
+                    "S = {} m ({} spacings)",
+                    pm(m.spacing_mean_m, m.spacing_sd_m),
+                    m.n_spacings
+                ),
+                None => "S: no spacing (fewer than two fractures)".to_string(),
+            },
+            match m.s_over_t_mean {
+                Some(_) => format!(
+                    "S/T = {} (T = {} m)",
+                    pm_fixed(m.s_over_t_mean, m.s_over_t_sd, 2),
+                    sig(t)
+                ),
+                None => format!("S/T: none (T = {} m)", sig(t)),
+            },
             match &m.spectral {
                 None => format!(
                     "{} cracks used, {} clusters, link {} m",
@@ -501,16 +591,14 @@ fn draw<'a>(
         let set_rows = |name: &str, st: &crate::dem::measure::track::SetStats| {
             [
                 format!(
-                    "{name}: {} fractures, ω = {} ± {}°",
+                    "{name}: {} fractures, ω = {}°",
                     st.n,
-                    opt(st.omega_mean_deg, 1),
-                    opt(st.omega_sd_deg, 1)
+                    pm_fixed(st.omega_mean_deg, st.omega_sd_deg, 1)
                 ),
                 format!(
-                    "   S = {} m, S/T = {} ± {}",
+                    "   S = {} m, S/T = {}",
                     pm(st.spacing_mean_m, st.spacing_sd_m),
-                    opt(st.s_over_t_mean, 2),
-                    opt(st.s_over_t_sd, 2)
+                    pm_fixed(st.s_over_t_mean, st.s_over_t_sd, 2)
                 ),
             ]
         };
@@ -611,7 +699,8 @@ mod tests {
                 n.has_tag_name("polyline") && n.attribute("stroke") == Some(stroke.as_str())
             })
             .count();
-        assert_eq!(segments, 3);
+        // The three fractures and the two legend samples (fitted, and the spacing's).
+        assert_eq!(segments, 5);
         let text: String = doc
             .descendants()
             .filter(|n| n.has_tag_name("text"))

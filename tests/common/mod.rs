@@ -66,3 +66,22 @@ pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     }
     out
 }
+
+/// Every SVG under `dir`: no two texts overlap and none leaves the canvas
+/// (`riedel::report::svg::text_problems`); the number of figures checked.
+pub fn assert_figures_readable(dir: &Path) -> usize {
+    let mut n = 0;
+    let mut problems = Vec::new();
+    for (rel, bytes) in files(dir) {
+        if !rel.ends_with(".svg") {
+            continue;
+        }
+        n += 1;
+        let svg = String::from_utf8(bytes).unwrap();
+        for p in riedel::report::svg::text_problems(&svg) {
+            problems.push(format!("{rel}: {p}"));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    n
+}

@@ -593,6 +593,12 @@ pub fn csv_bytes<T: Serialize>(rows: impl Iterator<Item = T>) -> Result<Vec<u8>>
     w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))
 }
 
+/// [`csv_bytes`] for a table people read: numbers rounded as [`crate::numbers`] states.
+/// (Crack tables, which riedel reads back, keep every bit: they use [`csv_bytes`].)
+pub fn csv_table_bytes<T: Serialize>(rows: impl Iterator<Item = T>) -> Result<Vec<u8>> {
+    Ok(crate::numbers::tidy_csv(&csv_bytes(rows)?))
+}
+
 /// A progress bar (or none when quiet) with step, `msg` and ETA over `total` steps.
 pub fn step_bar(g: &Global, total: u64) -> Option<indicatif::ProgressBar> {
     if !g.progress() {

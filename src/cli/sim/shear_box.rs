@@ -8,7 +8,9 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use super::checkpoint::{self, Checkpoint, Interrupted};
-use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, step_bar};
+use super::{
+    LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, csv_table_bytes, step_bar,
+};
 use crate::cli::Global;
 use crate::dataset::{self, Material, Method, Record};
 use crate::dem::experiment::shear_box::{
@@ -231,7 +233,8 @@ pub fn topview(sum: &ShearBoxSummary, cracks: &[CrackEvent], title: &str) -> Res
         m.measurement.slab_m,
         s.thickness_m,
     )
-    .with_measured(m.measurement.region);
+    .with_measured(m.measurement.region)
+    .with_stability(m.stable);
     Ok(topview_svg(&early, &view, Some(&m.measurement), title)?)
 }
 
@@ -251,11 +254,11 @@ pub fn write_series(
 ) -> Result<()> {
     write_atomic(
         &out.join("measure_series.csv"),
-        &csv_bytes(series.rows.iter())?,
+        &csv_table_bytes(series.rows.iter())?,
     )?;
     write_atomic(
         &out.join("fracture_tracks.csv"),
-        &csv_bytes(series.tracking.rows().iter())?,
+        &csv_table_bytes(series.tracking.rows().iter())?,
     )?;
     let summary = series.tracking.summary(thickness_m);
     write_string_atomic(
@@ -678,6 +681,7 @@ pub fn run_and_write(
         .into());
     }
     summary.config_sha256 = run_sha256(config, seed)?;
+    // Every bit: a run measured again reads its offsets back from progress.csv.
     write_atomic(&out.join("progress.csv"), &csv_bytes(progress.iter())?)?;
     if super::cracks_file::write(out, &cracks, cfg.output.cracks_parquet)? {
         g.info(format!(

@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_bytes, step_bar};
+use super::{LoadedPacking, RunClock, RunStats, SimConfig, build_sim, csv_table_bytes, step_bar};
 use crate::cli::Global;
 use crate::dem::experiment::uniaxial::{self, Sample, UniaxialResult, UniaxialSetup, UniaxialSpec};
 use crate::dem::{CrackEvent, Sim};
@@ -105,7 +105,7 @@ pub fn run_and_write(
     let rows = samples
         .iter()
         .filter(|s| s.step % every == 0 || s.step == peak_step || s.step == last);
-    write_atomic(&out.join("stress_strain.csv"), &csv_bytes(rows)?)?;
+    write_atomic(&out.join("stress_strain.csv"), &csv_table_bytes(rows)?)?;
     if super::cracks_file::write(out, &cracks, cfg.output.cracks_parquet)? {
         g.info(format!(
             "{stem}: {} cracks also in cracks.parquet",
