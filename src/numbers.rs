@@ -98,4 +98,19 @@ mod tests {
             "id,n,x,note\nPSS_Tref,49024,32.83352,\"S/T 2.5, ω 30.0\"\nb,1,0.001,1.5.2\n"
         );
     }
+
+    /// Run records (`run_<id>.json`) are read and written again by every `sweep
+    /// --measure-only`: serde_json must parse floats exactly (its `float_roundtrip` feature), or
+    /// the records drift by an ulp at each pass (seen: 1.9090640635828657 → …655).
+    #[test]
+    fn json_floats_round_trip_exactly() {
+        for text in [
+            "1.9090640635828657",
+            "0.014001499879433332",
+            "36.492632632397395",
+        ] {
+            let v: f64 = serde_json::from_str(text).unwrap();
+            assert_eq!(serde_json::to_string(&v).unwrap(), text);
+        }
+    }
 }

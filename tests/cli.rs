@@ -332,6 +332,21 @@ cracks_parquet = "always"
     };
     let m = measure_at_0_2();
     assert!((m["at_offset_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    // --json prints on stdout what measure.json holds
+    let out = riedel(
+        d.path(),
+        &[
+            "measure",
+            "runs/TT_20",
+            "--at-offset-m",
+            "0.2",
+            "--quiet",
+            "--json",
+        ],
+    );
+    assert!(out.status.success());
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(printed, m);
     // without the CSV the run is read from cracks.parquet, to the same measurement
     fs::remove_file(run.join("cracks.csv")).unwrap();
     assert_eq!(m, measure_at_0_2());

@@ -532,7 +532,8 @@ fn top_view_marks_the_longer_fractures_apart_and_shades_the_excluded_zones() {
     };
     let n_longer = sets.fractures.iter().filter(|x| x.longer).count();
     assert_eq!(n_longer, sets.longer.n);
-    assert_eq!(lines(LONGER_RGB), n_longer, "{:?}", sets.longer_tracks);
+    // one per longer fracture, and the legend's sample drawn as the plot draws them
+    assert_eq!(lines(LONGER_RGB), n_longer + 1, "{:?}", sets.longer_tracks);
     // the 4 arrested ones dashed: each dash is a polyline of the fracture colour
     assert!(lines(FRACTURE_RGB) >= 4);
     let shaded = doc

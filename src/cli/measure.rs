@@ -90,6 +90,9 @@ pub struct MeasureArgs {
     /// longer_set.json and topview_longer.svg).
     #[arg(long)]
     pub series: bool,
+    /// Print the measurement as JSON on stdout (what measure.json holds) instead of one line.
+    #[arg(long)]
+    pub json: bool,
     /// With --series: draw topview_longer.svg at the series offset nearest this one [m]
     /// (default: where the longer set is taken).
     #[arg(long, requires = "series")]
@@ -429,7 +432,13 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
             )?;
         }
     }
-    g.info(summary_line(&meas));
+    // The result on stdout (even with --quiet), as `fit` and `invert` print theirs.
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&meas)?);
+    } else {
+        println!("{}", summary_line(&meas));
+    }
+    let _ = g;
     Ok(())
 }
 

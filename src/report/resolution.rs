@@ -102,7 +102,13 @@ fn draw<'a>(
             .axis_desc_style(("sans-serif", 14))
             .label_style(("sans-serif", 12))
             .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&move |v| {
+                if omega {
+                    format!("{v:.0}")
+                } else {
+                    format!("{v:.1}")
+                }
+            })
             .draw()?;
         for (bi, b) in bases.iter().enumerate() {
             let c = palette[bi % palette.len()];
@@ -122,16 +128,14 @@ fn draw<'a>(
                 };
                 chart.draw_series(LineSeries::new(line, style))?;
                 for p in &pts {
-                    if let Some(sd) = p.2 {
-                        chart.draw_series(std::iter::once(ErrorBar::new_vertical(
-                            p.0 + dx,
-                            (p.1 - sd).max(0.0),
-                            p.1,
-                            p.1 + sd,
-                            c.stroke_width(1),
-                            6,
-                        )))?;
-                    }
+                    super::svg::error_bars(
+                        &mut chart,
+                        (p.0 + dx, p.1),
+                        None,
+                        p.2,
+                        0.0,
+                        c.stroke_width(1),
+                    )?;
                     if longer {
                         chart.draw_series(std::iter::once(TriangleMarker::new(
                             (p.0 + dx, p.1),
@@ -158,11 +162,20 @@ fn draw<'a>(
         y += 24;
     }
     y += 10;
+    // The samples as the plot draws them: thin line and dot, thick line and triangle.
+    legend.draw(&PathElement::new(
+        vec![(2, y), (26, y)],
+        BLACK.mix(0.7).stroke_width(1),
+    ))?;
     legend.draw(&Circle::new((14, y), 4, BLACK.filled()))?;
-    legend.draw(&Text::new("first generation", (28, y - 7), lf.clone()))?;
+    legend.draw(&Text::new("first generation", (32, y - 7), lf.clone()))?;
     y += 24;
+    legend.draw(&PathElement::new(
+        vec![(2, y), (26, y)],
+        BLACK.stroke_width(2),
+    ))?;
     legend.draw(&TriangleMarker::new((14, y), 6, BLACK.filled()))?;
-    legend.draw(&Text::new("longer set", (28, y - 7), lf.clone()))?;
+    legend.draw(&Text::new("longer set", (32, y - 7), lf.clone()))?;
     y += 30;
     for line in ["bars: ±1 sd between", "realizations"] {
         legend.draw(&Text::new(line, (6, y), lf.clone()))?;
