@@ -260,24 +260,25 @@ pub fn markup(text: &str) -> String {
     out
 }
 
-/// The text a reader sees: markup braces and markers removed.
-pub fn plain(text: &str) -> String {
-    let mut out = String::new();
+/// The characters a reader sees, each with whether it is a sub- or superscript (markup
+/// braces and markers removed).
+fn glyphs(text: &str) -> Vec<(char, bool)> {
+    let mut out = Vec::new();
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         if (c == '_' || c == '^') && chars.peek() == Some(&'{') {
             chars.next();
-            for d in chars.by_ref() {
-                if d == '}' {
-                    break;
-                }
-                out.push(d);
-            }
+            out.extend(chars.by_ref().take_while(|d| *d != '}').map(|d| (d, true)));
         } else {
-            out.push(c);
+            out.push((c, false));
         }
     }
     out
+}
+
+/// The text a reader sees: markup braces and markers removed.
+pub fn plain(text: &str) -> String {
+    glyphs(text).into_iter().map(|(c, _)| c).collect()
 }
 
 /// Advance width of one character in em of DejaVu Sans (plotters' `sans-serif` here), rounded
@@ -295,24 +296,14 @@ fn advance_em(c: char) -> f64 {
     }
 }
 
-/// Estimated width of `text` (markup allowed) at a font size of `size` px [px].
+/// Estimated width of `text` (markup allowed) at a font size of `size` px [px]; sub- and
+/// superscripts at 70 %.
 pub fn text_width_px(text: &str, size: f64) -> f64 {
-    let mut w = 0.0;
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
-        if (c == '_' || c == '^') && chars.peek() == Some(&'{') {
-            chars.next();
-            for d in chars.by_ref() {
-                if d == '}' {
-                    break;
-                }
-                w += 0.7 * advance_em(d);
-            }
-        } else {
-            w += advance_em(c);
-        }
-    }
-    w * size
+    glyphs(text)
+        .into_iter()
+        .map(|(c, scripted)| advance_em(c) * if scripted { 0.7 } else { 1.0 })
+        .sum::<f64>()
+        * size
 }
 
 /// An axis-aligned rectangle in pixels.
@@ -765,6 +756,9 @@ mod tests {
         );
         assert_eq!(markup("s_over_t_sd"), "s_over_t_sd");
         assert_eq!(plain("K_{III}/K_{I}"), "KIII/KI");
+        // sub- and superscripts count at 70 % of their width
+        let w = text_width_px("K_{I}", 10.0);
+        assert!((w - (0.74 + 0.7 * 0.74) * 10.0).abs() < 1e-12, "{w}");
     }
 
     #[test]
