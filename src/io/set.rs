@@ -470,6 +470,12 @@ pub fn recover(root: &Path) -> Result<usize> {
         if name.starts_with(STAGE_PREFIX) {
             fs::remove_dir_all(&dir)
                 .with_context(|| format!("cannot remove stale {}", dir.display()))?;
+        } else if !dir.join(JOURNAL).exists() {
+            // The journal is written before the commit rename and goes only with the folder's
+            // own removal, which `finish` starts after every move and deletion: a commit
+            // folder without its journal was killed while being removed. Its set is complete.
+            fs::remove_dir_all(&dir)
+                .with_context(|| format!("cannot remove finished {}", dir.display()))?;
         } else {
             let text = fs::read_to_string(dir.join(JOURNAL))
                 .with_context(|| format!("{}: no journal", dir.display()))?;
@@ -563,6 +569,23 @@ mod tests {
         }
         assert_eq!(tree(tmp.path()), ["out/x.csv"]);
         assert_eq!(fs::read_to_string(a.join("x.csv")).unwrap(), "old");
+    }
+
+    #[test]
+    fn a_commit_folder_killed_while_being_removed_is_removed() {
+        // finish() removes the folder last, entry by entry: a kill there can leave it without
+        // its journal (seen in tests/kill.rs under load). Every move was done by then.
+        let d = tempfile::tempdir().unwrap();
+        let left = d.path().join(format!("{COMMIT_PREFIX}report-1-0"));
+        fs::create_dir_all(left.join("sub")).unwrap();
+        fs::write(left.join("sub/leftover.txt"), "x").unwrap();
+        fs::write(d.path().join("kept.csv"), "a\n").unwrap();
+        assert_eq!(recover(d.path()).unwrap(), 1);
+        assert!(!left.exists());
+        assert_eq!(
+            fs::read_to_string(d.path().join("kept.csv")).unwrap(),
+            "a\n"
+        );
     }
 
     #[test]
