@@ -103,6 +103,8 @@ fn kill_many(
         for w in watched {
             riedel::io::recover(&d.path().join(w)).unwrap();
         }
+        // A sim's start also clears the packing cache of a killed writer's temporary file.
+        riedel::io::remove_stale_temporaries(&d.path().join("sims/cache"));
         let left = leftovers(d.path());
         assert!(left.is_empty(), "{name}, kill {k} at {at:?}: left {left:?}");
         let now = snapshot(d.path());

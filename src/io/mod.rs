@@ -5,7 +5,7 @@
 
 pub mod set;
 
-pub use set::{OutputSet, check_writable, recover, staged};
+pub use set::{OutputSet, check_writable, recover, remove_stale_temporaries, staged};
 
 use std::fs;
 use std::io::Write;

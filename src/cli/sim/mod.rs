@@ -405,6 +405,8 @@ pub fn load_packing_with(
             generated: Some(rep),
         });
     };
+    // A sim killed while writing the cache left `.packing_….csv.tmpPID`: this start removes it.
+    crate::io::remove_stale_temporaries(dir);
     use sha2::Digest;
     let h = sha2::Sha256::digest(format!("v{GENERATOR_VERSION} {key}").as_bytes());
     let stem: String = h.iter().take(8).map(|b| format!("{b:02x}")).collect();
