@@ -320,3 +320,41 @@ fn an_edge_fit_is_flagged_and_every_inversion_with_it_warns() {
         assert!(r[w].contains("is at the edge"), "{r:?}");
     }
 }
+
+#[test]
+fn the_old_fit_out_file_form_warns_and_writes_the_same_fit() {
+    let d = table2_fit();
+    let out = riedel(
+        d.path(),
+        &[
+            "-q",
+            "fit",
+            "--data",
+            "table2",
+            "--bootstrap",
+            "50",
+            "--threads",
+            "2",
+            "--out",
+            "old.json",
+            "--reports",
+            "r2",
+        ],
+    );
+    ok(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(
+            "--out old.json: a file given to --out is deprecated; use --out DIR --name NAME"
+        ),
+        "{stderr}"
+    );
+    let (old, new) = (
+        json(&d.path().join("old.json")),
+        json(&d.path().join("fits/t2.json")),
+    );
+    for k in ["params", "rss", "converged", "bootstrap"] {
+        assert_eq!(old.get(k), new.get(k), "{k}");
+    }
+    assert!(old.get("params").is_some(), "{old}");
+}

@@ -560,6 +560,81 @@ fn lon_lat_on_a_sphere_uses_the_body_radius() {
     assert!(stdout.contains("mars "), "{stdout}");
     let (ch, c) = read_csv(&d.path().join("row.csv"));
     assert_eq!(c[0][ch.iter().position(|x| x == "body").unwrap()], "mars");
+
+    // --json: the same measurement and thickness as the files and `riedel invert --json` on the
+    // row written
+    let base = [
+        "traces",
+        "mars.geojson",
+        "--sense",
+        "dextral",
+        "--body",
+        "mars",
+        "--invert",
+        "--samples",
+        "2000",
+        "--quiet",
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--json", "--out", "j"]);
+    let v: serde_json::Value = serde_json::from_str(&ok(&riedel(d.path(), &a))).unwrap();
+    assert_eq!(v["mode"], "echelon");
+    let (h, rows) = read_csv(&d.path().join("j/summary.csv"));
+    assert_eq!(
+        v["summary"][0]["spacing_mean_m"].as_f64().unwrap(),
+        col(&h, &rows[0], "spacing_mean_m")
+    );
+    assert_eq!(v["summary"][0]["sense"], "dextral");
+    assert_eq!(v["segments"].as_array().unwrap().len(), 6);
+    assert_eq!(v["catalogue"][0]["body"], "mars");
+    let inv: serde_json::Value = serde_json::from_str(&ok(&riedel(
+        d.path(),
+        &[
+            "invert",
+            "--catalogue",
+            "row.csv",
+            "--samples",
+            "2000",
+            "--json",
+            "--out",
+            "inv",
+            "--quiet",
+        ],
+    )))
+    .unwrap();
+    assert_eq!(v["thickness"], inv);
+
+    // the old `--fit FIT.json` (hidden) warns and gives what `--law FIT.json` gives
+    ok(&riedel(
+        d.path(),
+        &[
+            "-q",
+            "fit",
+            "--data",
+            "table2",
+            "--bootstrap",
+            "20",
+            "--out",
+            "fits",
+            "--name",
+            "f",
+            "--reports",
+            "r",
+        ],
+    ));
+    let mut old = base.to_vec();
+    old.extend(["--fit", "fits/f.json"]);
+    let out_old = riedel(d.path(), &old);
+    let stdout_old = ok(&out_old);
+    assert!(
+        String::from_utf8_lossy(&out_old.stderr)
+            .contains("--fit is deprecated: use --law FIT.json"),
+        "{}",
+        String::from_utf8_lossy(&out_old.stderr)
+    );
+    let mut new = base.to_vec();
+    new.extend(["--law", "fits/f.json"]);
+    assert_eq!(stdout_old, ok(&riedel(d.path(), &new)));
 }
 
 #[test]

@@ -438,7 +438,6 @@ fn run_in(a: MeasureArgs, g: Global) -> Result<()> {
     } else {
         println!("{}", summary_line(&meas));
     }
-    let _ = g;
     Ok(())
 }
 

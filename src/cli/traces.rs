@@ -7,7 +7,9 @@
 //! ```
 //! Writes under `--out`: `segments.csv`, `summary.csv`, `traces.geojson`, `map.svg` (and
 //! the `--catalogue-out` file). Every file is rendered before any is written, then all are staged
-//! beside their destinations and moved into place together. docs/traces.md has the method and the conventions.
+//! beside their destinations and moved into place together. The report goes to stdout (`--json`:
+//! the summary, segments, catalogue rows, warnings and, with `--invert`, the thickness as JSON).
+//! docs/traces.md has the method and the conventions.
 
 use std::fs;
 use std::io::Write;
@@ -169,6 +171,10 @@ pub struct TracesArgs {
     /// Output directory for segments.csv, summary.csv, traces.geojson and map.svg.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Print the results as JSON on stdout (summary, segments, catalogue rows, warnings and,
+    /// with --invert, the thickness) instead of the text report.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn parse_bbox(s: &str) -> Result<[f64; 4]> {
@@ -224,6 +230,41 @@ struct Rendered {
     files: Vec<(&'static str, String)>,
     catalogue: Option<String>,
     report: String,
+    /// The warnings and notes of the text report, one per entry.
+    warnings: Vec<String>,
+}
+
+/// The rows of a CSV table (as `riedel traces` writes them) as JSON objects: a cell of a
+/// column with a unit suffix (`_m`, `_km`, `_deg`), a count (`n_…`) or an index (`feature`,
+/// `part`, `segment`) is a number, an empty cell `null`, any other cell a string.
+fn csv_records_json(text: &str) -> Result<serde_json::Value> {
+    let numeric = |h: &str| {
+        ["_m", "_km", "_deg"].iter().any(|u| h.ends_with(u))
+            || h.starts_with("n_")
+            || matches!(h, "feature" | "part" | "segment")
+    };
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec?;
+        let mut o = serde_json::Map::new();
+        for (h, cell) in header.iter().zip(rec.iter()) {
+            let v = if cell.is_empty() {
+                serde_json::Value::Null
+            } else if numeric(h) {
+                match cell.parse::<f64>() {
+                    Ok(x) => serde_json::json!(x),
+                    Err(_) => serde_json::Value::String(cell.to_string()),
+                }
+            } else {
+                serde_json::Value::String(cell.to_string())
+            };
+            o.insert(h.clone(), v);
+        }
+        rows.push(serde_json::Value::Object(o));
+    }
+    Ok(serde_json::Value::Array(rows))
 }
 
 /// Run `riedel traces`.
@@ -304,13 +345,14 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
         (Some(text), true) => {
             let cat = Catalogue::parse(text, "the rows of riedel traces")?;
             let law = match &a.fit {
-                Some(p) => super::thickness::load_fit(p)?,
+                Some(p) => {
+                    g.warn("--fit is deprecated: use --law FIT.json");
+                    super::thickness::load_fit(p)?
+                }
                 None => super::thickness::load_law(a.law.as_deref().unwrap_or("paper"))?,
             };
             let opts = BandOptions::new(a.samples, a.seed)?;
-            Some(super::invert::summary_table(&invert_catalogue(
-                &cat, &law, &opts,
-            )?))
+            Some(invert_catalogue(&cat, &law, &opts)?)
         }
         _ => None,
     };
@@ -325,10 +367,39 @@ pub fn run(a: TracesArgs, g: Global) -> Result<()> {
     }
     let written = write_staged(&files)?;
     let mut out = std::io::stdout().lock();
-    out.write_all(rendered.report.as_bytes())?;
-    if let Some(t) = inverted {
-        writeln!(out, "\nthickness (riedel invert on these rows):")?;
-        out.write_all(t.as_bytes())?;
+    if a.json {
+        let file = |n: &str| {
+            rendered
+                .files
+                .iter()
+                .find(|(f, _)| *f == n)
+                .map(|(_, t)| t.as_str())
+                .expect("every mode renders summary.csv and segments.csv")
+        };
+        let mut v = serde_json::json!({
+            "mode": match a.mode {
+                Mode::Echelon => "echelon",
+                Mode::Segmented => "segmented",
+            },
+            "source": set.origin,
+            "summary": csv_records_json(file("summary.csv"))?,
+            "segments": csv_records_json(file("segments.csv"))?,
+            "catalogue": match &rendered.catalogue {
+                Some(t) => csv_records_json(t)?,
+                None => serde_json::json!([]),
+            },
+            "warnings": rendered.warnings,
+        });
+        if let Some(r) = &inverted {
+            v["thickness"] = r.iter().map(super::invert::result_json).collect();
+        }
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+    } else {
+        out.write_all(rendered.report.as_bytes())?;
+        if let Some(r) = &inverted {
+            writeln!(out, "\nthickness (riedel invert on these rows):")?;
+            out.write_all(super::invert::summary_table(r).as_bytes())?;
+        }
     }
     for p in written {
         g.info(format!("wrote {}", p.display()));
@@ -457,6 +528,7 @@ fn echelon(
         ],
         catalogue: Some(cat),
         report: echelon_report(&m),
+        warnings: m.warnings.clone(),
     })
 }
 
@@ -644,8 +716,12 @@ fn segmented(
             )),
         }
     }
-    for n in &no_row {
-        report.push_str(&format!("note: no catalogue row for {n}\n"));
+    let warnings: Vec<String> = no_row
+        .iter()
+        .map(|n| format!("no catalogue row for {n}"))
+        .collect();
+    for w in &warnings {
+        report.push_str(&format!("note: {w}\n"));
     }
     let catalogue = if rows.is_empty() {
         if a.catalogue_out.is_some() || a.invert {
@@ -673,5 +749,6 @@ fn segmented(
         ],
         catalogue,
         report,
+        warnings,
     })
 }

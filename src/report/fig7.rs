@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use super::PlotError;
 use super::svg::{
-    Entry, Frame, Key, Overlay, Placer, Rect, draw_placed, error_bars, finish, legend, mark,
+    Entry, Frame, Key, Overlay, Placer, draw_placed, error_bars, finish, legend, mark,
 };
 
 const FIG: &str = "fig7_twist_vs_kratio.svg";
@@ -158,23 +158,13 @@ fn draw<'a>(
     // Labels go where they hit no other label, no marker and no error bar.
     let mut placer = Placer::new(frame.area());
     for p in &finite {
-        let (x, y) = frame.px((p.k_ratio, p.omega_deg));
-        placer.block(Rect {
-            x0: x - 6.0,
-            y0: y - 6.0,
-            x1: x + 6.0,
-            y1: y + 6.0,
+        let y_bar = p.omega_sd_deg.map(|sd| {
+            (
+                frame.px((p.k_ratio, p.omega_deg + sd)).1,
+                frame.px((p.k_ratio, p.omega_deg - sd)).1,
+            )
         });
-        if let Some(sd) = p.omega_sd_deg {
-            let (_, y0) = frame.px((p.k_ratio, p.omega_deg + sd));
-            let (_, y1) = frame.px((p.k_ratio, p.omega_deg - sd));
-            placer.block(Rect {
-                x0: x - 4.0,
-                y0,
-                x1: x + 4.0,
-                y1,
-            });
-        }
+        placer.block_point(frame.px((p.k_ratio, p.omega_deg)), 6.0, None, y_bar, 4.0);
     }
     let mut labels = Vec::new();
     for (k, src) in sources.iter().enumerate() {

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use serde::Serialize;
 
 use super::PlotError;
-use super::svg::{Frame, Overlay, Placer, Rect, draw_placed, error_bars, finish, mark};
+use super::svg::{Frame, Overlay, Placer, draw_placed, error_bars, finish, mark};
 use crate::dataset::EchelonSet;
 use crate::law::ArctanLaw;
 
@@ -195,33 +195,19 @@ fn draw<'a>(
     // Labels: the id beside each point, where it hits no other label, marker or error bar.
     let mut placer = Placer::new(frame.area());
     for p in points {
-        let (x, y) = frame.px((p.omega_deg, p.s_over_t));
-        placer.block(Rect {
-            x0: x - 7.0,
-            y0: y - 7.0,
-            x1: x + 7.0,
-            y1: y + 7.0,
+        let x_bar = p.omega_sd_deg.map(|sd| {
+            (
+                frame.px((p.omega_deg - sd, p.s_over_t)).0,
+                frame.px((p.omega_deg + sd, p.s_over_t)).0,
+            )
         });
-        if let Some(sd) = p.s_over_t_sd {
-            let (_, y0) = frame.px((p.omega_deg, p.s_over_t + sd));
-            let (_, y1) = frame.px((p.omega_deg, (p.s_over_t - sd).max(0.0)));
-            placer.block(Rect {
-                x0: x - 3.5,
-                y0,
-                x1: x + 3.5,
-                y1,
-            });
-        }
-        if let Some(sd) = p.omega_sd_deg {
-            let (x0, _) = frame.px((p.omega_deg - sd, p.s_over_t));
-            let (x1, _) = frame.px((p.omega_deg + sd, p.s_over_t));
-            placer.block(Rect {
-                x0,
-                y0: y - 3.5,
-                x1,
-                y1: y + 3.5,
-            });
-        }
+        let y_bar = p.s_over_t_sd.map(|sd| {
+            (
+                frame.px((p.omega_deg, p.s_over_t + sd)).1,
+                frame.px((p.omega_deg, (p.s_over_t - sd).max(0.0))).1,
+            )
+        });
+        placer.block_point(frame.px((p.omega_deg, p.s_over_t)), 7.0, x_bar, y_bar, 3.5);
     }
     let mut left_out = 0;
     for p in points {

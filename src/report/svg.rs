@@ -516,6 +516,43 @@ impl Placer {
         self.taken.push(r);
     }
 
+    /// Keep labels off a plotted point: its marker, a square of half-side `half_px` around
+    /// `at`, and its error bars, given by their pixel ends (`x_bar` = (x0, x1) of the
+    /// horizontal bar, `y_bar` = (y0, y1) of the vertical one), each `bar_half_px` to either
+    /// side of its line [px].
+    pub fn block_point(
+        &mut self,
+        at: (f64, f64),
+        half_px: f64,
+        x_bar: Option<(f64, f64)>,
+        y_bar: Option<(f64, f64)>,
+        bar_half_px: f64,
+    ) {
+        let (x, y) = at;
+        self.block(Rect {
+            x0: x - half_px,
+            y0: y - half_px,
+            x1: x + half_px,
+            y1: y + half_px,
+        });
+        if let Some((a, b)) = x_bar {
+            self.block(Rect {
+                x0: a.min(b),
+                y0: y - bar_half_px,
+                x1: a.max(b),
+                y1: y + bar_half_px,
+            });
+        }
+        if let Some((a, b)) = y_bar {
+            self.block(Rect {
+                x0: x - bar_half_px,
+                y0: a.min(b),
+                x1: x + bar_half_px,
+                y1: a.max(b),
+            });
+        }
+    }
+
     /// Place `text` in a font of plotters size `size` (the SVG font-size is `size`/1.24, as
     /// plotters writes it) near the point `at` [px], trying right, left, above, below and the
     /// diagonals at `gap` px, then on rings 2.5, 4, 6, 8.5 and 12 times as far; blocks the box it
