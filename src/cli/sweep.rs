@@ -769,6 +769,7 @@ pub fn write_sweep_outputs(
         Some(Fig8aPoint {
             id: m.id.clone(),
             set: Fig8aSet::FirstGeneration,
+            mode: m.mode,
             omega_deg: m.omega_deg?,
             omega_sd_deg: m.omega_sd_deg,
             s_over_t: m.s_over_t?,
@@ -782,6 +783,7 @@ pub fn write_sweep_outputs(
         Some(Fig8aPoint {
             id: m.id.clone(),
             set: Fig8aSet::LongerSet,
+            mode: m.mode,
             omega_deg: l.omega_deg,
             omega_sd_deg: l.omega_sd_deg,
             s_over_t: l.s_over_t,

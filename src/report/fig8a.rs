@@ -3,6 +3,8 @@
 //! between realizations as error bars, the first-generation and the longer-set measurements
 //! told apart, and Equation 8 as published.
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use serde::Serialize;
 
@@ -10,6 +12,7 @@ use super::PlotError;
 use super::svg::{Frame, Overlay, Placer, draw_placed, error_bars, finish, mark};
 use crate::dataset::EchelonSet;
 use crate::law::ArctanLaw;
+use crate::mode::Mode;
 
 const FIG: &str = "fig8a_dem.svg";
 
@@ -50,6 +53,8 @@ pub struct Fig8aPoint {
     pub id: String,
     /// Which set.
     pub set: Fig8aSet,
+    /// Loading mode (the figure's panel).
+    pub mode: Mode,
     /// ω [deg].
     pub omega_deg: f64,
     /// sd of ω between realizations (or over one run's fractures) [deg].
@@ -72,6 +77,7 @@ pub fn table2_points(table2: &EchelonSet) -> Vec<Fig8aPoint> {
         .map(|r| Fig8aPoint {
             id: r.id.clone(),
             set: Fig8aSet::PaperTable2,
+            mode: r.mode,
             omega_deg: r.omega.to_degrees(),
             omega_sd_deg: r.omega_sd.map(f64::to_degrees),
             s_over_t: r.s_over_t,
@@ -82,25 +88,43 @@ pub fn table2_points(table2: &EchelonSet) -> Vec<Fig8aPoint> {
         .collect()
 }
 
-/// Render the figure. Unstable points are drawn hollow and listed as such in the legend.
-pub fn fig8a_svg(points: &[Fig8aPoint], title: &str) -> Result<String, PlotError> {
-    let mut buf = String::new();
-    let overlay = draw(&mut buf, points, title).map_err(|e| PlotError::new(FIG, e))?;
-    Ok(finish(&buf, &[overlay]))
+/// The three panels: a mode, its caption, and the label of a configuration id in it.
+const PANELS: [(Mode, &str); 3] = [
+    (Mode::Pss, "pure strike-slip (label: T/T_{ref})"),
+    (Mode::Transtension, "transtension (label: θ_{D})"),
+    (Mode::Transpression, "transpression (label: θ_{C})"),
+];
+
+/// A point's label inside its mode's panel: the id without the mode prefix (`PSS_0.66Tref` →
+/// `0.66T`, `TT_20` → `20°`).
+fn label(p: &Fig8aPoint) -> String {
+    let id = p.id.replace("Tref", "T");
+    let rest = ["PSS_", "TT_", "TP_"]
+        .iter()
+        .find_map(|pre| id.strip_prefix(pre))
+        .unwrap_or(&id)
+        .to_string();
+    match p.mode {
+        Mode::Pss => rest,
+        _ if rest.parse::<f64>().is_ok() => format!("{rest}°"),
+        _ => rest,
+    }
 }
 
-fn draw<'a>(
-    buf: &'a mut String,
-    points: &[Fig8aPoint],
-    title: &str,
-) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
-    let root = SVGBackend::with_string(buf, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let (main, side) = root.split_horizontally(760);
-    let hi = |p: &Fig8aPoint| p.s_over_t + p.s_over_t_sd.unwrap_or(0.0);
+/// Render the figure: one panel per loading mode on shared axes, the legend beside them.
+/// Unstable points are drawn hollow and listed as such in the legend.
+pub fn fig8a_svg(points: &[Fig8aPoint], title: &str) -> Result<String, PlotError> {
+    let mut buf = String::new();
+    let overlays = draw(&mut buf, points, title).map_err(|e| PlotError::new(FIG, e))?;
+    Ok(finish(&buf, &overlays))
+}
+
+/// Axis ranges shared by the panels: ω from the 10° step below the data (the law's foot at
+/// ω → 0 says nothing about these points) to the one above, S/T from 0 to the integer above.
+fn ranges(points: &[Fig8aPoint]) -> ((f64, f64), f64) {
     let y_max = points
         .iter()
-        .map(hi)
+        .map(|p| p.s_over_t + p.s_over_t_sd.unwrap_or(0.0))
         .fold(4.0f64, f64::max)
         .min(12.0)
         .ceil();
@@ -110,7 +134,6 @@ fn draw<'a>(
         .fold(50.0f64, f64::max)
         .min(90.0);
     let x_max = (x_max / 10.0).ceil() * 10.0;
-    // From the 10° below the data (the law's foot at ω → 0 says nothing about these points).
     let x_min = points
         .iter()
         .map(|p| p.omega_deg - p.omega_sd_deg.unwrap_or(0.0))
@@ -120,126 +143,161 @@ fn draw<'a>(
     } else {
         0.0
     };
-    let mut chart = ChartBuilder::on(&main)
-        .caption(title, ("sans-serif", 17))
-        .margin(12)
-        .x_label_area_size(48)
-        .y_label_area_size(56)
-        .build_cartesian_2d(x_min..x_max, 0f64..y_max)?;
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .disable_y_mesh()
-        .x_desc("twist angle ω [°]")
-        .y_desc("S/T, spacing over thickness")
-        .axis_desc_style(("sans-serif", 15))
-        .label_style(("sans-serif", 13))
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.1}"))
-        .draw()?;
+    ((x_min, x_max), y_max)
+}
+
+fn draw<'a>(
+    buf: &'a mut String,
+    points: &[Fig8aPoint],
+    title: &str,
+) -> Result<Vec<Overlay>, Box<dyn std::error::Error + 'a>> {
+    let root = SVGBackend::with_string(buf, (1240, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let body = root.titled(title, ("sans-serif", 17))?;
+    let (main, side) = body.split_horizontally(1030);
+    let ((x_min, x_max), y_max) = ranges(points);
     let law = ArctanLaw::PUBLISHED;
-    let frame = Frame::of(&chart);
-    mark(&mut chart)?;
-    let mut overlay = Overlay::new(frame);
     let curve: Vec<(f64, f64)> = (0..=600)
         .map(|i| x_min + i as f64 * (x_max - x_min) / 600.0)
         .map(|d| (d, law.eval(d.to_radians())))
         .collect();
-    overlay.line(&curve, BLACK, 1.2, Some((6.0, 4.0)));
-    for p in points {
-        let c = p.set.colour();
-        error_bars(
-            &mut chart,
-            (p.omega_deg, p.s_over_t),
-            p.omega_sd_deg,
-            p.s_over_t_sd,
-            0.0,
-            c.mix(0.7).stroke_width(1),
-        )?;
-        let style = if p.stable {
-            c.filled()
-        } else {
-            c.stroke_width(2)
-        };
-        match p.set {
-            Fig8aSet::PaperTable2 => {
-                chart.draw_series(std::iter::once(Cross::new(
-                    (p.omega_deg, p.s_over_t),
-                    5,
-                    c.stroke_width(2),
-                )))?;
+    let mut overlays = Vec::new();
+    let mut left_out = 0;
+    for (k, (panel, (mode, caption))) in main.split_evenly((1, 3)).iter().zip(PANELS).enumerate() {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(caption, ("sans-serif", 15))
+            .margin(10)
+            .x_label_area_size(44)
+            .y_label_area_size(if k == 0 { 52 } else { 30 })
+            .build_cartesian_2d(x_min..x_max, 0f64..y_max)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .disable_y_mesh()
+            .x_desc("twist angle ω [°]")
+            .y_desc(if k == 0 {
+                "S/T, spacing over thickness"
+            } else {
+                ""
+            })
+            .axis_desc_style(("sans-serif", 14))
+            .label_style(("sans-serif", 12))
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{}", (v * 100.0).round() / 100.0))
+            .draw()?;
+        let frame = Frame::of(&chart);
+        mark(&mut chart)?;
+        let mut overlay = Overlay::new(frame);
+        overlay.line(&curve, BLACK, 1.2, Some((6.0, 4.0)));
+        overlays.push(overlay);
+        let here: Vec<&Fig8aPoint> = points.iter().filter(|p| p.mode == mode).collect();
+        for p in &here {
+            draw_point(&mut chart, p)?;
+        }
+        // Labels beside each point, where they hit no other label, marker or error bar.
+        let mut placer = Placer::new(frame.area());
+        // ... and off the published law
+        for q in curve.iter().step_by(5) {
+            placer.block_point(frame.px(*q), 2.5, None, None, 0.0);
+        }
+        for p in &here {
+            let x_bar = p.omega_sd_deg.map(|sd| {
+                (
+                    frame.px((p.omega_deg - sd, p.s_over_t)).0,
+                    frame.px((p.omega_deg + sd, p.s_over_t)).0,
+                )
+            });
+            let y_bar = p.s_over_t_sd.map(|sd| {
+                (
+                    frame.px((p.omega_deg, p.s_over_t + sd)).1,
+                    frame.px((p.omega_deg, (p.s_over_t - sd).max(0.0))).1,
+                )
+            });
+            placer.block_point(frame.px((p.omega_deg, p.s_over_t)), 7.0, x_bar, y_bar, 3.5);
+        }
+        for p in &here {
+            let at = frame.px((p.omega_deg, p.s_over_t));
+            let text = label(p);
+            let place = placer.place(at, &text, 12.0, 7.0);
+            if !place.free {
+                left_out += 1;
+                continue;
             }
-            Fig8aSet::FirstGeneration => {
-                chart.draw_series(std::iter::once(Circle::new(
-                    (p.omega_deg, p.s_over_t),
-                    5,
-                    style,
-                )))?;
-            }
-            Fig8aSet::LongerSet if p.stable => {
-                chart.draw_series(std::iter::once(TriangleMarker::new(
-                    (p.omega_deg, p.s_over_t),
-                    7,
-                    style,
-                )))?;
-            }
-            Fig8aSet::LongerSet => {
-                // plotters fills every TriangleMarker: a hollow one is drawn as its outline
-                let outline = vec![(0, -7), (6, 4), (-6, 4), (0, -7)];
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at((p.omega_deg, p.s_over_t)) + PathElement::new(outline, style),
+            if place.far {
+                root.draw(&PathElement::new(
+                    vec![
+                        (at.0.round() as i32, at.1.round() as i32),
+                        (place.x, place.y),
+                    ],
+                    p.set.colour().mix(0.5).stroke_width(1),
                 ))?;
             }
+            draw_placed(
+                &root,
+                &text,
+                place,
+                ("sans-serif", 12).into_font().color(&p.set.colour()),
+            )?;
         }
     }
-    // Labels: the id beside each point, where it hits no other label, marker or error bar.
-    let mut placer = Placer::new(frame.area());
-    for p in points {
-        let x_bar = p.omega_sd_deg.map(|sd| {
-            (
-                frame.px((p.omega_deg - sd, p.s_over_t)).0,
-                frame.px((p.omega_deg + sd, p.s_over_t)).0,
-            )
-        });
-        let y_bar = p.s_over_t_sd.map(|sd| {
-            (
-                frame.px((p.omega_deg, p.s_over_t + sd)).1,
-                frame.px((p.omega_deg, (p.s_over_t - sd).max(0.0))).1,
-            )
-        });
-        placer.block_point(frame.px((p.omega_deg, p.s_over_t)), 7.0, x_bar, y_bar, 3.5);
-    }
-    let mut left_out = 0;
-    for p in points {
-        let at = frame.px((p.omega_deg, p.s_over_t));
-        let text = p.id.replace("Tref", "T");
-        let place = placer.place(at, &text, 11.0, 8.0);
-        if !place.free {
-            left_out += 1;
-            continue;
+    draw_legend(&side, points, left_out)?;
+    root.present()?;
+    Ok(overlays)
+}
+
+/// One point: its error bars, then its marker (a cross for Table 2, a dot for the first
+/// generation, a triangle for the longer set; hollow when unstable).
+fn draw_point<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    p: &Fig8aPoint,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let c = p.set.colour();
+    let at = (p.omega_deg, p.s_over_t);
+    error_bars(
+        chart,
+        at,
+        p.omega_sd_deg,
+        p.s_over_t_sd,
+        0.0,
+        c.mix(0.7).stroke_width(1),
+    )?;
+    let style = if p.stable {
+        c.filled()
+    } else {
+        c.stroke_width(2)
+    };
+    match p.set {
+        Fig8aSet::PaperTable2 => {
+            chart.draw_series(std::iter::once(Cross::new(at, 5, c.stroke_width(2))))?;
         }
-        if place.far {
-            root.draw(&PathElement::new(
-                vec![
-                    (at.0.round() as i32, at.1.round() as i32),
-                    (place.x, place.y),
-                ],
-                p.set.colour().mix(0.5).stroke_width(1),
+        Fig8aSet::FirstGeneration => {
+            chart.draw_series(std::iter::once(Circle::new(at, 5, style)))?;
+        }
+        Fig8aSet::LongerSet if p.stable => {
+            chart.draw_series(std::iter::once(TriangleMarker::new(at, 7, style)))?;
+        }
+        Fig8aSet::LongerSet => {
+            // plotters fills every TriangleMarker: a hollow one is drawn as its outline
+            let outline = vec![(0, -7), (6, 4), (-6, 4), (0, -7)];
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(at) + PathElement::new(outline, style),
             ))?;
         }
-        draw_placed(
-            &root,
-            &text,
-            place,
-            ("sans-serif", 11).into_font().color(&p.set.colour()),
-        )?;
     }
-    // Legend, outside the data.
+    Ok(())
+}
+
+/// The legend, outside the data: the marks as the panels draw them, then the notes.
+fn draw_legend<DB: DrawingBackend>(
+    side: &DrawingArea<DB, Shift>,
+    points: &[Fig8aPoint],
+    left_out: usize,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let lf = ("sans-serif", 13).into_font();
-    let mut y = 60;
+    let mut y = 64;
     side.draw(&Text::new(
         "Legend",
-        (8, y - 28),
+        (8, y - 30),
         ("sans-serif", 14).into_font(),
     ))?;
     for set in [
@@ -277,27 +335,30 @@ fn draw<'a>(
         side.draw(&Text::new("(not in the dataset)", (30, y + 8), lf.clone()))?;
         y += 40;
     }
-    for line in [
-        "bars: ±1 sd between",
-        "realizations (one run:",
-        "sd over its fractures)",
-    ] {
-        side.draw(&Text::new(line, (8, y), lf.clone()))?;
-        y += 16;
-    }
+    let mut notes = vec![
+        "bars: ±1 sd between".to_string(),
+        "realizations (one run:".to_string(),
+        "sd over its fractures)".to_string(),
+        String::new(),
+        "labels: the configuration".to_string(),
+        "(PSS_0.66T_{ref} → 0.66T,".to_string(),
+        "TT_20 → 20°)".to_string(),
+    ];
     if left_out > 0 {
-        y += 8;
-        for line in [
+        notes.extend([
+            String::new(),
             format!("{left_out} labels left out"),
             "(no free place; every point".to_string(),
             "is in fig8a_points.csv)".to_string(),
-        ] {
-            side.draw(&Text::new(line, (8, y), lf.clone()))?;
-            y += 16;
-        }
+        ]);
     }
-    root.present()?;
-    Ok(overlay)
+    for line in notes {
+        if !line.is_empty() {
+            side.draw(&Text::new(line, (8, y), lf.clone()))?;
+        }
+        y += 16;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -308,6 +369,7 @@ mod tests {
         Fig8aPoint {
             id: id.into(),
             set,
+            mode: Mode::Pss,
             omega_deg: w,
             omega_sd_deg: Some(2.0),
             s_over_t: st,
@@ -335,8 +397,15 @@ mod tests {
             .filter(|n| n.has_tag_name("text"))
             .map(|n| n.text().unwrap_or("").trim().to_string())
             .collect();
-        // the paper's PSS_Tref and both of ours carry the label
-        assert_eq!(texts.iter().filter(|t| *t == "PSS_T").count(), 3);
+        // the paper's PSS_Tref and both of ours carry the label, in the PSS panel
+        assert_eq!(texts.iter().filter(|t| *t == "T").count(), 3);
+        // every Table 2 point is labelled in its mode's panel
+        for l in ["0.66T", "1.33T", "2T", "10°", "20°", "30°"] {
+            assert!(texts.iter().any(|t| t == l), "{l}: {texts:?}");
+        }
+        // one placeholder per panel, each replaced by the published law
+        assert_eq!(svg.matches("riedel-clip-").count() >= 3, true);
+        assert!(!svg.contains("#010203"));
         assert!(texts.iter().any(|t| t == "hollow: unstable"));
         assert!(texts.iter().any(|t| t == "longer set (mature)"));
         let problems = super::super::svg::text_problems(&svg);
