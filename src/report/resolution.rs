@@ -177,7 +177,11 @@ fn draw<'a>(
     legend.draw(&TriangleMarker::new((14, y), 6, BLACK.filled()))?;
     legend.draw(&Text::new("longer set", (32, y - 7), lf.clone()))?;
     y += 30;
-    for line in ["bars: ±1 sd between", "realizations"] {
+    for line in [
+        "bars: ±1 sd between",
+        "realizations (one run:",
+        "sd over its fractures)",
+    ] {
         legend.draw(&Text::new(line, (6, y), lf.clone()))?;
         y += 16;
     }

@@ -721,7 +721,7 @@ pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
             .unwrap_or_else(|| "n/a".into())
     };
     format!(
-        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {} between successive longer ({} arrested); P-shears link Riedels {}",
+        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {}; P-shears link Riedels {}",
         if l.mature { "mature" } else { "NOT mature" },
         l.at_offset_over_t,
         l.longer.n,
@@ -731,8 +731,14 @@ pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
         f(l.longer.s_over_t_sd, 2),
         l.all.n,
         f(l.all.s_over_t_mean, 2),
-        f(l.between_mean, 1),
-        f(l.between_arrested_fraction.map(|x| 100.0 * x), 0) + " %",
+        match (l.between_mean, l.between_arrested_fraction) {
+            (None, _) => "no gap between longer fractures".to_string(),
+            (Some(_), None) => "no fracture between successive longer ones".to_string(),
+            (Some(b), Some(a)) => format!(
+                "{b:.1} between successive longer ({:.0} % of them arrested)",
+                100.0 * a
+            ),
+        },
         match l.p_link_offset_over_t {
             Some(o) => format!("from offset {o:.3} T"),
             None => format!(
