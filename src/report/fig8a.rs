@@ -404,7 +404,10 @@ mod tests {
             assert!(texts.iter().any(|t| t == l), "{l}: {texts:?}");
         }
         // one placeholder per panel, each replaced by the published law
-        assert_eq!(svg.matches("riedel-clip-").count() >= 3, true);
+        for i in 0..3 {
+            assert!(svg.contains(&format!("clip-path=\"url(#riedel-clip-{i})\"")), "{i}");
+        }
+        assert!(!svg.contains("riedel-clip-3"));
         assert!(!svg.contains("#010203"));
         assert!(texts.iter().any(|t| t == "hollow: unstable"));
         assert!(texts.iter().any(|t| t == "longer set (mature)"));

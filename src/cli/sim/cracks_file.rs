@@ -187,7 +187,7 @@ pub fn parse_csv(bytes: &[u8], origin: &str) -> Result<Vec<CrackEvent>> {
     let floats = [
         "time_s", "x_m", "y_m", "z_m", "size_m", "nx", "ny", "nz", "energy_j",
     ]
-    .map(|n| col(n));
+    .map(col);
     let mut idx = [0usize; 9];
     for (k, c) in floats.into_iter().enumerate() {
         idx[k] = c?;

@@ -636,7 +636,7 @@ pub fn write_final_vtk(
 /// A periodic VTK snapshot of the particles, when the config asks for one at this step.
 pub fn periodic_vtk(cfg: &SimConfig, out: &Path, sim: &Sim) -> Result<()> {
     let every = cfg.output.vtk_every;
-    if every > 0 && sim.step % every == 0 {
+    if every > 0 && sim.step.is_multiple_of(every) {
         let p = out.join(format!("vtk/particles_{:08}.vtu", sim.step));
         write_string_atomic(&p, &vtk::particles_vtu(&sim.particles))?;
     }
