@@ -1085,6 +1085,48 @@ fn gem_clip_segmented_fault_by_fault() {
         inv.contains("10.01–23.65") && inv.contains("3.14–7.57"),
         "{inv}"
     );
+    // --json in segmented mode: one summary row and one catalogue row per fault, the segments
+    // of both, numbers where the files have numbers
+    let v: serde_json::Value = serde_json::from_str(&ok(&riedel(
+        d.path(),
+        &[
+            "traces",
+            gem,
+            "--mode",
+            "segmented",
+            "--tolerance-m",
+            "1000",
+            "--min-segment-m",
+            "5000",
+            "--features",
+            "4,8",
+            "--id",
+            "gem",
+            "--json",
+            "--quiet",
+        ],
+    )))
+    .unwrap();
+    assert_eq!(v["mode"], "segmented");
+    let summary = v["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 2);
+    for (j, r) in summary.iter().zip(&rows) {
+        assert_eq!(j["n_segments"].as_f64().unwrap(), col(&h, r, "n_segments"));
+        assert_eq!(
+            j["change_mean_deg"].as_f64().unwrap(),
+            col(&h, r, "change_mean_deg")
+        );
+        assert!(j["fault_id"].is_string());
+    }
+    assert_eq!(v["segments"].as_array().unwrap().len(), 7);
+    let ids: Vec<&str> = v["catalogue"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["gem_f4", "gem_f8"]);
+    assert!(v.get("thickness").is_none());
     // a feature index past the end
     let e = err(&riedel(
         d.path(),

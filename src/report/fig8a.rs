@@ -405,7 +405,10 @@ mod tests {
         }
         // one placeholder per panel, each replaced by the published law
         for i in 0..3 {
-            assert!(svg.contains(&format!("clip-path=\"url(#riedel-clip-{i})\"")), "{i}");
+            assert!(
+                svg.contains(&format!("clip-path=\"url(#riedel-clip-{i})\"")),
+                "{i}"
+            );
         }
         assert!(!svg.contains("riedel-clip-3"));
         assert!(!svg.contains("#010203"));
