@@ -16,8 +16,10 @@ pub fn resolution_svg(means: &[DemRun], title: &str) -> Result<String, PlotError
     Ok(buf)
 }
 
-/// One plotted value: resolution, mean, sd, whether it is the longer set.
-type Pt = (f64, f64, Option<f64>, bool);
+/// One plotted value: resolution, mean, sd, whether it is the longer set, whether it is stable
+/// (the first generation: its stability rule, for a mean at least half of the realizations; the
+/// longer set: found in at least half of them).
+type Pt = (f64, f64, Option<f64>, bool, bool);
 
 fn series(means: &[DemRun], base: &str, omega: bool) -> Vec<Pt> {
     let mut v: Vec<Pt> = Vec::new();
@@ -29,7 +31,7 @@ fn series(means: &[DemRun], base: &str, omega: bool) -> Vec<Pt> {
             m.s_over_t.map(|s| (s, m.s_over_t_sd))
         };
         if let Some((y, sd)) = first {
-            v.push((d, y, sd, false));
+            v.push((d, y, sd, false, m.stable));
         }
         if let Some(l) = m.longer {
             let (y, sd) = if omega {
@@ -37,7 +39,7 @@ fn series(means: &[DemRun], base: &str, omega: bool) -> Vec<Pt> {
             } else {
                 (l.s_over_t, l.s_over_t_sd)
             };
-            v.push((d, y, sd, true));
+            v.push((d, y, sd, true, 2 * l.realizations >= m.realizations));
         }
     }
     v
@@ -136,18 +138,37 @@ fn draw<'a>(
                         0.0,
                         c.stroke_width(1),
                     )?;
-                    if longer {
-                        chart.draw_series(std::iter::once(TriangleMarker::new(
-                            (p.0 + dx, p.1),
-                            6,
-                            c.filled(),
-                        )))?;
-                    } else {
-                        chart.draw_series(std::iter::once(Circle::new(
-                            (p.0 + dx, p.1),
-                            4,
-                            c.filled(),
-                        )))?;
+                    let at = (p.0 + dx, p.1);
+                    match (longer, p.4) {
+                        (true, true) => {
+                            chart.draw_series(std::iter::once(TriangleMarker::new(
+                                at,
+                                6,
+                                c.filled(),
+                            )))?;
+                        }
+                        (true, false) => {
+                            // plotters fills every TriangleMarker: a hollow one is its outline
+                            let outline = vec![(0, -6), (5, 3), (-5, 3), (0, -6)];
+                            chart.draw_series(std::iter::once(
+                                EmptyElement::at(at)
+                                    + PathElement::new(outline, WHITE.filled())
+                                    + PathElement::new(
+                                        vec![(0, -6), (5, 3), (-5, 3), (0, -6)],
+                                        c.stroke_width(2),
+                                    ),
+                            ))?;
+                        }
+                        (false, true) => {
+                            chart.draw_series(std::iter::once(Circle::new(at, 4, c.filled())))?;
+                        }
+                        (false, false) => {
+                            chart.draw_series(std::iter::once(
+                                EmptyElement::at(at)
+                                    + Circle::new((0, 0), 4, WHITE.filled())
+                                    + Circle::new((0, 0), 4, c.stroke_width(2)),
+                            ))?;
+                        }
                     }
                 }
             }
@@ -177,6 +198,13 @@ fn draw<'a>(
     legend.draw(&TriangleMarker::new((14, y), 6, BLACK.filled()))?;
     legend.draw(&Text::new("longer set", (32, y - 7), lf.clone()))?;
     y += 30;
+    if means.iter().any(|m| !m.stable) {
+        legend.draw(&Circle::new((14, y), 4, BLACK.stroke_width(2)))?;
+        legend.draw(&Text::new("hollow: unstable", (32, y - 7), lf.clone()))?;
+        y += 16;
+        legend.draw(&Text::new("(not a dataset point)", (32, y - 7), lf.clone()))?;
+        y += 24;
+    }
     for line in [
         "bars: ±1 sd between",
         "realizations (one run:",

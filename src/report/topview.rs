@@ -606,8 +606,11 @@ fn draw<'a>(
         rows.extend(set_rows("longer", &sets.longer));
         rows.extend(set_rows("all", &sets.all));
         rows.push(format!(
-            "{} arrested; {} between successive longer",
-            sets.n_arrested,
+            "arrested: {}; fractures between successive",
+            sets.n_arrested
+        ));
+        rows.push(format!(
+            "   longer ones: {} per gap",
             opt(sets.between_mean, 1)
         ));
         rows.push(format!(
