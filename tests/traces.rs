@@ -1030,28 +1030,24 @@ fn gem_clip_segmented_fault_by_fault() {
     let d = tempfile::tempdir().unwrap();
     let gem = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets/gem/table3_faults.geojson");
     let gem = gem.to_str().unwrap();
-    let stdout = ok(&riedel(
-        d.path(),
-        &[
-            "traces",
-            gem,
-            "--mode",
-            "segmented",
-            "--tolerance-m",
-            "1000",
-            "--min-segment-m",
-            "5000",
-            "--features",
-            "4,8",
-            "--id",
-            "gem",
-            "--out",
-            "o",
-            "--catalogue-out",
-            "gem.csv",
-            "--quiet",
-        ],
-    ));
+    let seg = [
+        "traces",
+        gem,
+        "--mode",
+        "segmented",
+        "--tolerance-m",
+        "1000",
+        "--min-segment-m",
+        "5000",
+        "--features",
+        "4,8",
+        "--id",
+        "gem",
+        "--quiet",
+    ];
+    let mut a = seg.to_vec();
+    a.extend(["--out", "o", "--catalogue-out", "gem.csv"]);
+    let stdout = ok(&riedel(d.path(), &a));
     assert!(
         stdout.contains("gem_f4 ") && stdout.contains("gem_f8 "),
         "{stdout}"
@@ -1087,26 +1083,9 @@ fn gem_clip_segmented_fault_by_fault() {
     );
     // --json in segmented mode: one summary row and one catalogue row per fault, the segments
     // of both, numbers where the files have numbers
-    let v: serde_json::Value = serde_json::from_str(&ok(&riedel(
-        d.path(),
-        &[
-            "traces",
-            gem,
-            "--mode",
-            "segmented",
-            "--tolerance-m",
-            "1000",
-            "--min-segment-m",
-            "5000",
-            "--features",
-            "4,8",
-            "--id",
-            "gem",
-            "--json",
-            "--quiet",
-        ],
-    )))
-    .unwrap();
+    let mut a = seg.to_vec();
+    a.push("--json");
+    let v: serde_json::Value = serde_json::from_str(&ok(&riedel(d.path(), &a))).unwrap();
     assert_eq!(v["mode"], "segmented");
     let summary = v["summary"].as_array().unwrap();
     assert_eq!(summary.len(), 2);
