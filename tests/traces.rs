@@ -536,33 +536,6 @@ fn lon_lat_on_a_sphere_uses_the_body_radius() {
         }
     }
     // --body goes into the catalogue row; --invert prints T
-    let stdout = ok(&riedel(
-        d.path(),
-        &[
-            "traces",
-            "mars.geojson",
-            "--sense",
-            "dextral",
-            "--body",
-            "mars",
-            "--invert",
-            "--catalogue-out",
-            "row.csv",
-            "--samples",
-            "2000",
-            "--quiet",
-        ],
-    ));
-    assert!(
-        stdout.contains("thickness (riedel invert on these rows)"),
-        "{stdout}"
-    );
-    assert!(stdout.contains("mars "), "{stdout}");
-    let (ch, c) = read_csv(&d.path().join("row.csv"));
-    assert_eq!(c[0][ch.iter().position(|x| x == "body").unwrap()], "mars");
-
-    // --json: the same measurement and thickness as the files and `riedel invert --json` on the
-    // row written
     let base = [
         "traces",
         "mars.geojson",
@@ -575,6 +548,19 @@ fn lon_lat_on_a_sphere_uses_the_body_radius() {
         "2000",
         "--quiet",
     ];
+    let mut a = base.to_vec();
+    a.extend(["--catalogue-out", "row.csv"]);
+    let stdout = ok(&riedel(d.path(), &a));
+    assert!(
+        stdout.contains("thickness (riedel invert on these rows)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("mars "), "{stdout}");
+    let (ch, c) = read_csv(&d.path().join("row.csv"));
+    assert_eq!(c[0][ch.iter().position(|x| x == "body").unwrap()], "mars");
+
+    // --json: the same measurement and thickness as the files and `riedel invert --json` on the
+    // row written
     let mut a = base.to_vec();
     a.extend(["--json", "--out", "j"]);
     let v: serde_json::Value = serde_json::from_str(&ok(&riedel(d.path(), &a))).unwrap();

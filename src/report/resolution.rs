@@ -151,12 +151,7 @@ fn draw<'a>(
                             // plotters fills every TriangleMarker: a hollow one is its outline
                             let outline = vec![(0, -6), (5, 3), (-5, 3), (0, -6)];
                             chart.draw_series(std::iter::once(
-                                EmptyElement::at(at)
-                                    + PathElement::new(outline, WHITE.filled())
-                                    + PathElement::new(
-                                        vec![(0, -6), (5, 3), (-5, 3), (0, -6)],
-                                        c.stroke_width(2),
-                                    ),
+                                EmptyElement::at(at) + PathElement::new(outline, c.stroke_width(2)),
                             ))?;
                         }
                         (false, true) => {
