@@ -21,6 +21,10 @@ mod tol {
     pub const OMEGA_DEG: f64 = 2.0;
     /// S of a set within this fraction of the drawn spacing [-].
     pub const SPACING_REL: f64 = 0.05;
+    /// An unsaturated test field (the hierarchy with 50 % or 75 % background) leaves at least
+    /// this fraction of the band's T/10 cells intact at every offset: well above the
+    /// saturation threshold of 5 % [-].
+    pub const INTACT_UNSATURATED_MIN: f64 = 0.25;
 }
 
 const T: f64 = 100.0; // layer thickness [m]
@@ -494,6 +498,13 @@ fn tracking_options_are_validated() {
         ),
         (
             MeasureOptions {
+                saturation_intact_fraction: 1.0,
+                ..Default::default()
+            },
+            "measure.saturation_intact_fraction = 1 must be in [0, 1)",
+        ),
+        (
+            MeasureOptions {
                 end_margin_m: Some(-1.0),
                 ..Default::default()
             },
@@ -543,4 +554,167 @@ fn top_view_marks_the_longer_fractures_apart_and_shades_the_excluded_zones() {
     // left, right, both ends, and the legend's swatch
     assert_eq!(shaded, 5, "{svg:.2000}");
     assert!(svg.contains("longer: 5 fractures"));
+}
+
+/// A uniform carpet of `n` cracks in the slab over the measured region (|x| ≤ 1.5 T,
+/// |y| ≤ 8.5 T), formed at offset index `k0`: the band is cracked all over.
+fn carpet(c: &mut Vec<CrackEvent>, seed: u64, k0: usize, n: usize) {
+    let mut rng = stream(seed, 1);
+    for _ in 0..n {
+        c.push(crack(
+            rng.random_range(-1.5 * T..1.5 * T),
+            rng.random_range(-8.5 * T..8.5 * T),
+            TOP - rng.random_range(0.0..0.2 * T),
+            CrackKind::Tensile,
+            OFFSETS[k0],
+            0.0,
+        ));
+    }
+    c.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+}
+
+#[test]
+fn the_intact_fraction_counts_the_cells_without_a_measured_crack() {
+    use riedel::dem::measure::track::{SATURATION_CELL_FRACTION, Snapshot, intact_fractions};
+    // The measured region: |x| ≤ 1.5 T (the band; the side margin leaves 1.5 T), |y| ≤ 8.5 T
+    // (1 T from the end walls): 30 × 170 cells of T/10.
+    let cell = SATURATION_CELL_FRACTION * T;
+    let (nx, ny) = (30usize, 170usize);
+    let mut c = Vec::new();
+    // one crack at the centre of every 100th cell ...
+    for k in (0..nx * ny).step_by(100) {
+        let (ix, iy) = (k % nx, k / nx);
+        let x = -1.5 * T + (ix as f64 + 0.5) * cell;
+        let y = -8.5 * T + (iy as f64 + 0.5) * cell;
+        c.push(crack(x, y, TOP - 1.0, CrackKind::Tensile, 1.0, 0.0));
+        // a second one in the same cell counts once
+        c.push(crack(
+            x + 1.0,
+            y - 1.0,
+            TOP - 2.0,
+            CrackKind::Tensile,
+            1.0,
+            0.0,
+        ));
+    }
+    let hit = c.len() / 2;
+    // ... and cracks that are not measured: below the slab, in the end margin, in the side
+    // margin
+    c.push(crack(0.0, 0.0, TOP - 0.5 * T, CrackKind::Shear, 1.0, 0.0));
+    c.push(crack(
+        0.0,
+        HALF_L - 0.5 * T,
+        TOP - 1.0,
+        CrackKind::Tensile,
+        1.0,
+        0.0,
+    ));
+    c.push(crack(
+        HALF_W - 0.2 * T,
+        0.0,
+        TOP - 1.0,
+        CrackKind::Tensile,
+        1.0,
+        0.0,
+    ));
+    // the last crack alone at a second offset
+    c.push(crack(
+        -1.45 * T,
+        8.45 * T,
+        TOP - 1.0,
+        CrackKind::Tensile,
+        2.0,
+        0.0,
+    ));
+    let m = riedel::dem::measure::measure(&[], &layer(), &MeasureOptions::default()).unwrap();
+    let snap = |idx: Vec<usize>, o: f64| Snapshot {
+        offset_m: o,
+        crack_idx: idx,
+        measurement: m.clone(),
+    };
+    let n = c.len();
+    let snaps = [
+        snap((0..n - 1).collect(), 1.0),
+        snap((0..n).collect(), 2.0),
+        snap(vec![], 0.5),
+    ];
+    let f = intact_fractions(&c, &snaps, &layer(), &MeasureOptions::default());
+    let cells = (nx * ny) as f64;
+    assert_eq!(f[0], Some(1.0 - hit as f64 / cells));
+    assert_eq!(f[1], Some(1.0 - (hit + 1) as f64 / cells));
+    assert_eq!(f[2], Some(1.0));
+}
+
+#[test]
+fn no_longer_set_is_taken_on_a_saturated_field() {
+    let opts = MeasureOptions::default();
+    // The hierarchy alone, with 50 % and 75 % background: never saturated.
+    for (seed, bg) in [(11, 1.0), (12, 3.0)] {
+        let c = field(Spec {
+            seed,
+            bg,
+            short: true,
+            walls: true,
+            p_shear_at: None,
+        });
+        let s = series(&c, &opts);
+        assert_eq!(s.tracking.saturated_index, None, "bg {bg}");
+        for r in &s.rows {
+            let f = r.intact_fraction.unwrap();
+            assert!(
+                f > tol::INTACT_UNSATURATED_MIN && !r.saturated,
+                "bg {bg}: {f} at {}",
+                r.offset_m
+            );
+        }
+        assert_eq!(s.tracking.mature_index, Some(2), "bg {bg}");
+    }
+    // The band cracked all over from the sixth offset (≈ 5 cracks per T/10 cell): the set
+    // matures before (offsets 2–4), and the summary says from where the field is saturated.
+    let base = field(Spec {
+        seed: 13,
+        bg: 1.0,
+        short: true,
+        walls: true,
+        p_shear_at: None,
+    });
+    let mut c = base.clone();
+    carpet(&mut c, 13, 5, 25_000);
+    let s = series(&c, &opts);
+    print(&s, "saturated from 5");
+    assert_eq!(s.tracking.saturated_index, Some(5));
+    for (k, r) in s.rows.iter().enumerate() {
+        assert_eq!(r.saturated, k >= 5, "offset {k}");
+        if k >= 5 {
+            assert!(r.intact_fraction.unwrap() < opts.saturation_intact_fraction);
+        }
+    }
+    assert_eq!(s.tracking.mature_index, Some(2));
+    assert_eq!(s.tracking.mature_until_index, Some(4));
+    let sum = s.tracking.summary(T).unwrap();
+    assert!(sum.mature);
+    assert_eq!(sum.at_offset_m, OFFSETS[2]);
+    assert_eq!(sum.longer.n, 5);
+    near(sum.longer.spacing_mean_m, LONG_S, "before saturation");
+    assert_eq!(sum.saturated_from_offset_m, Some(OFFSETS[5]));
+    assert!(sum.intact_fraction.unwrap() > opts.saturation_intact_fraction);
+    // Saturated from the second offset, before the set could mature: no mature set, and the
+    // summary's (not mature) set is the first offset's, the only one before saturation.
+    let mut c = base;
+    carpet(&mut c, 14, 1, 25_000);
+    let s = series(&c, &opts);
+    assert_eq!(s.tracking.saturated_index, Some(1));
+    assert_eq!(s.tracking.mature_index, None);
+    assert!(s.rows.iter().all(|r| !r.longer_mature_here));
+    let sum = s.tracking.summary(T).unwrap();
+    assert!(!sum.mature);
+    assert_eq!(sum.at_offset_m, OFFSETS[0]);
+    // With the test off (threshold 0) the same field is never saturated.
+    let off = MeasureOptions {
+        saturation_intact_fraction: 0.0,
+        ..Default::default()
+    };
+    let s = series(&c, &off);
+    assert_eq!(s.tracking.saturated_index, None);
+    assert!(s.rows.iter().all(|r| !r.saturated));
 }

@@ -475,6 +475,7 @@ pub fn dem_run(run: &PlannedRun, cfg: &SimConfig, s: &ShearBoxSummary) -> DemRun
                 n_fractures: l.longer.n,
                 offset_over_t: l.at_offset_over_t,
                 realizations: 1,
+                intact_fraction: l.intact_fraction,
             })
         }),
     }

@@ -68,6 +68,12 @@ pub struct LongerSet {
     pub offset_over_t: f64,
     /// Realizations with a mature longer set [-].
     pub realizations: usize,
+    /// Fraction of the measured band's T/10 cells with no crack where the set was taken [-]
+    /// (saturation test, `dem::measure::track`); for a mean, the smallest over its
+    /// realizations. `None` (absent in older run records): measured before the saturation
+    /// test, of one realization at least; only a new simulation of the run can check it.
+    #[serde(default)]
+    pub intact_fraction: Option<f64>,
 }
 
 fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
@@ -92,6 +98,11 @@ fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
                     .round() as usize,
                 offset_over_t: ms(&|x| x.offset_over_t).0,
                 realizations: sets.iter().map(|x| x.realizations).sum(),
+                intact_fraction: sets
+                    .iter()
+                    .map(|x| x.intact_fraction)
+                    .collect::<Option<Vec<f64>>>()
+                    .map(|v| v.into_iter().fold(f64::INFINITY, f64::min)),
             })
         }
     }
@@ -223,6 +234,10 @@ pub struct ComparisonRow {
     pub longer_offset_over_t: Option<f64>,
     /// Realizations with a mature longer set [-].
     pub longer_realizations: usize,
+    /// The smallest fraction of the band's T/10 cells with no crack where those sets were
+    /// taken (the saturation test refuses a set below `measure.saturation_intact_fraction`)
+    /// [-]; empty when a realization was measured before the test existed.
+    pub longer_intact_fraction: Option<f64>,
     /// The paper's ω (Table 2) [deg].
     pub paper_omega_deg: Option<f64>,
     /// The paper's S/T (Table 2, S over T in T_ref units) [-].
@@ -276,6 +291,7 @@ pub fn compare_with_table2(runs: &[DemRun], table2: &EchelonSet) -> Vec<Comparis
                 longer_n_fractures: r.longer.map(|l| l.n_fractures),
                 longer_offset_over_t: r.longer.map(|l| l.offset_over_t),
                 longer_realizations: r.longer.map_or(0, |l| l.realizations),
+                longer_intact_fraction: r.longer.and_then(|l| l.intact_fraction),
                 paper_omega_deg: pw,
                 paper_s_over_t: ps,
                 d_omega_deg: r.omega_deg.zip(pw).map(|(a, b)| a - b),
@@ -394,13 +410,17 @@ mod tests {
             n_fractures: 3,
             offset_over_t: 0.012,
             realizations: 1,
+            intact_fraction: Some(0.3),
         };
         let mut a = run("PSS_Tref", Mode::Pss, 0.0, Some(30.0), Some(2.0));
         let mut b = a.clone();
         let c = a.clone();
         a.longer = Some(l(38.0, 3.0));
-        b.longer = Some(l(40.0, 4.0));
-        let m = aggregate_realizations(&[a, b, c]);
+        b.longer = Some(LongerSet {
+            intact_fraction: Some(0.2),
+            ..l(40.0, 4.0)
+        });
+        let m = aggregate_realizations(&[a.clone(), b.clone(), c.clone()]);
         let lm = m[0].longer.unwrap();
         assert_eq!(
             lm.realizations, 2,
@@ -409,6 +429,24 @@ mod tests {
         assert!((lm.omega_deg - 39.0).abs() < 1e-12);
         assert!((lm.omega_sd_deg.unwrap() - 2f64.sqrt()).abs() < 1e-12);
         assert!((lm.s_over_t - 3.5).abs() < 1e-12);
+        // the mean's intact fraction is its realizations' smallest ...
+        assert_eq!(lm.intact_fraction, Some(0.2));
+        // ... and unknown when one of them was measured before the saturation test
+        b.longer = Some(LongerSet {
+            intact_fraction: None,
+            ..l(40.0, 4.0)
+        });
+        let m = aggregate_realizations(&[a, b, c]);
+        assert_eq!(m[0].longer.unwrap().intact_fraction, None);
+    }
+
+    #[test]
+    fn a_run_record_written_before_the_saturation_test_reads_back() {
+        let old = r#"{"omega_deg":35.0,"omega_sd_deg":1.0,"s_over_t":2.5,"s_over_t_sd":0.2,
+            "n_fractures":3,"offset_over_t":0.012,"realizations":1}"#;
+        let l: LongerSet = serde_json::from_str(old).unwrap();
+        assert_eq!(l.intact_fraction, None);
+        assert_eq!(l.omega_deg, 35.0);
     }
 
     #[test]

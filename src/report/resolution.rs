@@ -246,6 +246,7 @@ mod tests {
                 n_fractures: 3,
                 offset_over_t: 0.012,
                 realizations: 2,
+                intact_fraction: Some(0.3),
             }),
         }
     }

@@ -618,6 +618,13 @@ fn draw<'a>(
             sets.n_p_links,
             sig(t)
         ));
+        if let Some(f) = sets.intact_fraction {
+            rows.push(format!(
+                "intact: {:.1} % of the band's T/10 cells{}",
+                100.0 * f,
+                if sets.saturated { " (SATURATED)" } else { "" }
+            ));
+        }
         for r in rows {
             line(&mut y);
             panel.draw(&Text::new(r, (8, y - 7), font.clone()))?;

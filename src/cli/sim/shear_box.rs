@@ -714,14 +714,14 @@ pub fn run_and_write(
 /// One line on the longer set: where it was taken, its ω, S/T, the P-shear link.
 pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
     let Some(l) = l else {
-        return "longer set: no offset with two longer fractures".into();
+        return "longer set: no offset with two longer fractures before the field saturates".into();
     };
     let f = |v: Option<f64>, d: usize| {
         v.map(|x| format!("{x:.d$}"))
             .unwrap_or_else(|| "n/a".into())
     };
     format!(
-        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {}; P-shears link Riedels {}",
+        "longer set {} at offset {:.3} T: {} fractures, ω = {} ± {}°, S/T = {} ± {} (all: {}, S/T = {}); {}; P-shears link Riedels {}{}",
         if l.mature { "mature" } else { "NOT mature" },
         l.at_offset_over_t,
         l.longer.n,
@@ -745,6 +745,12 @@ pub fn longer_line(l: Option<&LongerSetSummary>) -> String {
                 "nowhere in the series (a link at {} isolated offsets)",
                 l.n_p_link_offsets
             ),
+        },
+        match l.saturated_from_offset_over_t {
+            Some(o) => format!(
+                "; the field is saturated from offset {o:.3} T (no offset from it on is used)"
+            ),
+            None => String::new(),
         }
     )
 }

@@ -684,6 +684,11 @@ pub struct SeriesRow {
     pub between_arrested_fraction: Option<f64>,
     /// Successive longer fractures linked by P-shears [-].
     pub n_p_links: usize,
+    /// Fraction of the measured region's cells (side T/10) with no measured crack [-].
+    pub intact_fraction: Option<f64>,
+    /// The field is saturated (fewer than `measure.saturation_intact_fraction` of the cells
+    /// intact, here or at an earlier offset): no longer set is taken here.
+    pub saturated: bool,
     /// The longer set is mature from this offset on (the summary's set is taken here).
     pub longer_mature_here: bool,
 }
@@ -766,6 +771,8 @@ pub fn measure_series(
                 between_mean: sets.between_mean,
                 between_arrested_fraction: sets.between_arrested_fraction,
                 n_p_links: sets.n_p_links,
+                intact_fraction: sets.intact_fraction,
+                saturated: sets.saturated,
                 longer_mature_here: chosen == Some(k),
             }
         })

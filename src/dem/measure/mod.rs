@@ -205,6 +205,12 @@ pub struct MeasureOptions {
     /// successive offsets over which it keeps the same fractures (track ids) [-] (≥ 1).
     /// Default 3.
     pub maturity_offsets: usize,
+    /// Tracking: the cumulative field is saturated at an offset when fewer than this fraction
+    /// of the measured region's cells (squares of [`track::SATURATION_CELL_FRACTION`]·T) hold
+    /// no measured crack [-], in [0, 1) (0: never). From the first saturated offset on no
+    /// longer set is taken: the band is cracked all over and its pattern is no fracture set.
+    /// Default 0.05.
+    pub saturation_intact_fraction: f64,
     /// Spectral: step of the strike grid over ±[5°, 85°] [deg]. Default 0.5.
     pub omega_step_deg: f64,
     /// Spectral: smallest spacing scanned [m]. Default `None` = 0.3·T.
@@ -243,6 +249,7 @@ impl Default for MeasureOptions {
             arrest_growth_m: None,
             arrest_offsets: 4,
             maturity_offsets: 3,
+            saturation_intact_fraction: track::DEFAULT_SATURATION_INTACT_FRACTION,
             method: MeasureMethod::Spectral,
             omega_step_deg: 0.5,
             s_min_m: None,
@@ -342,6 +349,15 @@ impl MeasureOptions {
                 "measure.track_min_overlap",
                 self.track_min_overlap,
                 "must be in (0, 1]",
+            ));
+        }
+        if !(self.saturation_intact_fraction.is_finite()
+            && (0.0..1.0).contains(&self.saturation_intact_fraction))
+        {
+            return Err(DemError::invalid(
+                "measure.saturation_intact_fraction",
+                self.saturation_intact_fraction,
+                "must be in [0, 1)",
             ));
         }
         for (name, v) in [

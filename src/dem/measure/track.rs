@@ -23,11 +23,17 @@
 //!           (default 0.5); ω and S as above over them
 //! arrested  a fracture of the all set not in the longer set whose length grew by less than
 //!           arrest_growth (0.2·T) over the last arrest_offsets (4) offsets
-//! maturity  the start of the last run of ≥ maturity_offsets (3) successive offsets whose
-//!           longer sets (≥ 2 fractures) hold the same tracks: the set has stopped changing
-//!           (late offsets, where the cumulative field saturates and no array is found any
-//!           more, do not undo it); the summary's longer set is taken there (not mature: at
-//!           the last offset with ≥ 2 longer ones)
+//! saturated the cumulative field at o_k leaves fewer than saturation_intact_fraction (5 %)
+//!           of the measured region's cells (squares of SATURATION_CELL_FRACTION·T = T/10)
+//!           without a measured crack: the band is cracked all over, there is no intact
+//!           ground between fractures, and whatever pattern is found there (the fabric of the
+//!           last holes) is no fracture set. Cracks never heal, so the field stays saturated:
+//!           the series is cut at the first saturated offset, and no longer set, maturity or
+//!           summary is taken from it or after it
+//! maturity  the start of the last run of ≥ maturity_offsets (3) successive offsets before
+//!           saturation whose longer sets (≥ 2 fractures) hold the same tracks: the set has
+//!           stopped changing; the summary's longer set is taken there (not mature: at the
+//!           last offset before saturation with ≥ 2 longer ones)
 //! between   per gap between successive longer fractures: the all-set fractures of the sense
 //!           inside it. A real selection ("every other fracture arrests") gives ≈ 1 per gap,
 //!           most of them arrested; the harmonic rule choosing 2S on a set of similar
@@ -48,6 +54,12 @@ use crate::dem::cracks::CrackEvent;
 
 /// Default arrest threshold: growth over the arrest window below this fraction of T [-].
 pub const DEFAULT_ARREST_GROWTH_FRACTION: f64 = 0.2;
+/// Side of the cells of the saturation test over T [-]: a tenth of T, the scale of the intact
+/// ground between the fractures of an array (their spacing is 1–3 T).
+pub const SATURATION_CELL_FRACTION: f64 = 0.1;
+/// Default of `measure.saturation_intact_fraction`: the field is saturated when fewer than 5 %
+/// of the cells hold no crack [-].
+pub const DEFAULT_SATURATION_INTACT_FRACTION: f64 = 0.05;
 /// Offsets (centred, odd) over which a track's trace lengths are smoothed by their median
 /// before the longer and arrest rules read them: a length that jumps at one offset (a few
 /// background cracks joining a fracture's strip) does not move a fracture in or out [-].
@@ -193,6 +205,12 @@ pub struct OffsetSets {
     pub longer_tracks: Vec<u32>,
     /// Successive longer fractures linked by a fault-parallel strip of cracks (a P-shear) [-].
     pub n_p_links: usize,
+    /// Fraction of the measured region's cells (side [`SATURATION_CELL_FRACTION`]·T) that hold
+    /// no measured crack up to this offset [-]; `None` for a region without cells.
+    pub intact_fraction: Option<f64>,
+    /// The field is saturated here ([`Tracking::saturated_index`] ≤ this offset): no longer set
+    /// is taken here.
+    pub saturated: bool,
     /// The fractures, in the order of `Measurement::all_fractures`.
     pub fractures: Vec<TrackedFracture>,
 }
@@ -215,6 +233,9 @@ pub struct Tracking {
     pub p_link_index: Option<usize>,
     /// Offsets at which any link was found (persistent or not) [-].
     pub n_p_link_offsets: usize,
+    /// Index of the first offset at which the field is saturated (module doc, "saturated");
+    /// `None` if it never is. Maturity and the summary use only the offsets before it.
+    pub saturated_index: Option<usize>,
 }
 
 /// What `summary.json` keeps of the tracking: the longer set where it is taken, and when it
@@ -247,6 +268,13 @@ pub struct LongerSetSummary {
     pub n_p_link_offsets: usize,
     /// That offset over T [-].
     pub p_link_offset_over_t: Option<f64>,
+    /// Fraction of the measured region's cells without a crack where the set is taken [-].
+    pub intact_fraction: Option<f64>,
+    /// First offset at which the field is saturated [m]; `None` if it never is within the
+    /// series. No offset from it on is used.
+    pub saturated_from_offset_m: Option<f64>,
+    /// That offset over T [-].
+    pub saturated_from_offset_over_t: Option<f64>,
     /// Tracks over the series [-].
     pub n_tracks: usize,
     /// Offsets in the series [-].
@@ -254,11 +282,12 @@ pub struct LongerSetSummary {
 }
 
 impl Tracking {
-    /// The offset at which the summary's longer set is taken: maturity, else the last with
-    /// ≥ 2 longer fractures.
+    /// The offset at which the summary's longer set is taken: maturity, else the last before
+    /// saturation with ≥ 2 longer fractures.
     pub fn chosen_index(&self) -> Option<usize> {
+        let usable = self.saturated_index.unwrap_or(self.offsets.len());
         self.mature_index
-            .or_else(|| self.offsets.iter().rposition(|o| o.longer.n >= 2))
+            .or_else(|| self.offsets[..usable].iter().rposition(|o| o.longer.n >= 2))
     }
 
     /// The summary; `None` when no offset has two longer fractures.
@@ -281,6 +310,11 @@ impl Tracking {
             p_link_offset_m: p,
             p_link_offset_over_t: p.map(|x| x / thickness_m),
             n_p_link_offsets: self.n_p_link_offsets,
+            intact_fraction: o.intact_fraction,
+            saturated_from_offset_m: self.saturated_index.map(|i| self.offsets[i].offset_m),
+            saturated_from_offset_over_t: self
+                .saturated_index
+                .map(|i| self.offsets[i].offset_over_t),
             n_tracks: self.n_tracks,
             n_offsets: self.offsets.len(),
         })
@@ -443,20 +477,29 @@ pub fn track(
                 .collect()
         })
         .collect();
-    let offsets: Vec<OffsetSets> = snaps
+    let intact = intact_fractions(cracks, snaps, layer, opts);
+    let saturated_index = intact
+        .iter()
+        .position(|f| f.is_some_and(|f| f < opts.saturation_intact_fraction));
+    let mut offsets: Vec<OffsetSets> = snaps
         .iter()
         .zip(&track_ids)
         .enumerate()
         .map(|(k, (snap, ids))| sets_at(snap, ids, &smooth, k, arrest, cracks, layer, opts, t))
         .collect();
+    for (k, o) in offsets.iter_mut().enumerate() {
+        o.intact_fraction = intact[k];
+        o.saturated = saturated_index.is_some_and(|s| k >= s);
+    }
     let n = offsets.len();
-    // Runs of successive offsets with the same longer set (≥ 2 fractures): the last one of at
-    // least maturity_offsets is the mature set.
+    // Runs of successive offsets before saturation with the same longer set (≥ 2 fractures):
+    // the last one of at least maturity_offsets is the mature set.
+    let usable = saturated_index.unwrap_or(n);
     let mut runs: Vec<(usize, usize)> = Vec::new();
     let mut k = 0;
-    while k < n {
+    while k < usable {
         let mut e = k;
-        while e + 1 < n && offsets[e + 1].longer_tracks == offsets[k].longer_tracks {
+        while e + 1 < usable && offsets[e + 1].longer_tracks == offsets[k].longer_tracks {
             e += 1;
         }
         if offsets[k].longer.n >= 2 && e + 1 - k >= opts.maturity_offsets {
@@ -481,7 +524,78 @@ pub fn track(
         mature_until_index: mature_run.map(|r| r.1),
         p_link_index,
         n_p_link_offsets,
+        saturated_index,
     }
+}
+
+/// Per snapshot, the fraction of the measured region's cells (squares of
+/// [`SATURATION_CELL_FRACTION`]·T, whole cells only) that hold none of the measured cracks
+/// (slab, region) formed up to its offset. An unbounded side of the region is bounded by the
+/// measured cracks of the last snapshot. `None` where the region holds no whole cell.
+pub fn intact_fractions(
+    cracks: &[CrackEvent],
+    snaps: &[Snapshot],
+    layer: &Layer,
+    opts: &MeasureOptions,
+) -> Vec<Option<f64>> {
+    let keep = super::selector(layer, opts);
+    let r = opts.region_for(layer);
+    let cell = SATURATION_CELL_FRACTION * layer.thickness_m;
+    let last: Vec<&CrackEvent> = snaps
+        .last()
+        .map(|s| {
+            s.crack_idx
+                .iter()
+                .map(|&i| &cracks[i])
+                .filter(|c| keep(c))
+                .collect()
+        })
+        .unwrap_or_default();
+    let bound = |lo: f64, hi: f64, v: &dyn Fn(&CrackEvent) -> f64| {
+        let lo = if lo.is_finite() {
+            lo
+        } else {
+            last.iter().map(|c| v(c)).fold(f64::INFINITY, f64::min)
+        };
+        let hi = if hi.is_finite() {
+            hi
+        } else {
+            last.iter().map(|c| v(c)).fold(f64::NEG_INFINITY, f64::max)
+        };
+        (lo, hi)
+    };
+    let (x0, x1) = bound(r.x_min_m, r.x_max_m, &|c| c.x_m);
+    let (y0, y1) = bound(r.y_min_m, r.y_max_m, &|c| c.y_m);
+    let count = |lo: f64, hi: f64| {
+        if hi > lo {
+            ((hi - lo) / cell).floor() as usize
+        } else {
+            0
+        }
+    };
+    let (nx, ny) = (count(x0, x1), count(y0, y1));
+    if nx == 0 || ny == 0 {
+        return vec![None; snaps.len()];
+    }
+    // whole cells, centred in the region
+    let (ox, oy) = (
+        0.5 * (x0 + x1 - nx as f64 * cell),
+        0.5 * (y0 + y1 - ny as f64 * cell),
+    );
+    snaps
+        .iter()
+        .map(|s| {
+            let mut hit = vec![false; nx * ny];
+            for c in s.crack_idx.iter().map(|&i| &cracks[i]).filter(|c| keep(c)) {
+                let (fx, fy) = ((c.x_m - ox) / cell, (c.y_m - oy) / cell);
+                if fx >= 0.0 && fy >= 0.0 && (fx as usize) < nx && (fy as usize) < ny {
+                    hit[fy as usize * nx + fx as usize] = true;
+                }
+            }
+            let n_hit = hit.iter().filter(|&&h| h).count();
+            Some(1.0 - n_hit as f64 / (nx * ny) as f64)
+        })
+        .collect()
 }
 
 /// Both sets at snapshot `k`, whose fractures belong to tracks `ids`.
@@ -604,6 +718,8 @@ fn sets_at(
             .then(|| n_between_arrested as f64 / n_between as f64),
         longer_tracks,
         n_p_links,
+        intact_fraction: None,
+        saturated: false,
         fractures: tracked,
     }
 }
