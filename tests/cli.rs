@@ -303,6 +303,23 @@ cracks_parquet = "always"
         assert!(run.join(f).exists(), "{f} missing");
     }
     parse_svg(&run.join("topview.svg"));
+    // the saturation test per offset: the cumulative field's intact fraction never rises
+    // (cracks never heal), and an offset is saturated from the first one below 5 % on
+    let series = fs::read_to_string(run.join("measure_series.csv")).unwrap();
+    let mut lines = series.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (ci, cs) = (col("intact_fraction"), col("saturated"));
+    let (mut prev, mut below) = (1.0f64, false);
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        let f: f64 = v[ci].parse().unwrap();
+        assert!((0.0..=prev).contains(&f), "{l}");
+        below |= f < 0.05;
+        assert_eq!(v[cs], if below { "true" } else { "false" }, "{l}");
+        prev = f;
+    }
+    assert!(prev < 1.0, "the run's cracks cover some cells");
     let j: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
     assert_eq!(j["spec"]["mode"], "transtension");

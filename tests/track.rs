@@ -554,6 +554,15 @@ fn top_view_marks_the_longer_fractures_apart_and_shades_the_excluded_zones() {
     // left, right, both ends, and the legend's swatch
     assert_eq!(shaded, 5, "{svg:.2000}");
     assert!(svg.contains("longer: 5 fractures"));
+    // the saturation test's fraction, as the tracking computed it (the SVG escapes ')
+    let intact = format!(
+        "intact: {:.1} % of the band&apos;s T/10 cells",
+        100.0 * sets.intact_fraction.unwrap()
+    );
+    assert!(
+        svg.contains(&intact) && !svg.contains("SATURATED"),
+        "{intact}"
+    );
 }
 
 /// A uniform carpet of `n` cracks in the slab over the measured region (|x| ≤ 1.5 T,

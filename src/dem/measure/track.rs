@@ -290,7 +290,7 @@ impl Tracking {
             .or_else(|| self.offsets[..usable].iter().rposition(|o| o.longer.n >= 2))
     }
 
-    /// The summary; `None` when no offset has two longer fractures.
+    /// The summary; `None` when no offset before saturation has two longer fractures.
     pub fn summary(&self, thickness_m: f64) -> Option<LongerSetSummary> {
         let k = self.chosen_index()?;
         let o = &self.offsets[k];
