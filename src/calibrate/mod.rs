@@ -1,22 +1,30 @@
 //! Calibration of the bonded-particle material: the micro-parameters (the bonds' E, tensile
-//! strength t and cohesion c) that give target macro properties (Young's modulus E, the
+//! strength t and stiffness ratio ks/kn) that give target macro properties (Young's modulus E, the
 //! direct-tension strength σ_t and the unconfined compressive strength UCS) on a generated prism
 //! of a given resolution, found by an argmin solver over uniaxial runs.
 //!
 //! # Method
 //! ```text
-//! x = ln(E_micro, t, c)                      the micro-parameters, in logarithms
+//! x = ln(E_micro, t, ks/kn)                  the micro-parameters, in logarithms
 //! r(x) = ln(E/E*, σ_t/σ_t*, UCS/UCS*)       the macro misfits (* the targets)
-//!        E and UCS from a compression test, σ_t from a direct-tension test, on one packing
+//!        E and UCS from a compression test (E over the deforming length, the driven end
+//!        layers excluded), σ_t from a direct-tension test, on one packing
 //! x_{k+1} = x_k − J_k⁻¹ r(x_k)              Broyden's method, each step at most ln 2 per parameter
-//! J_{k+1} = J_k + (Δr − J_k Δx) Δxᵀ / ΔxᵀΔx  J_0 = I (E ∝ E_micro, σ_t ∝ t, UCS ∝ c at first order)
+//! J_{k+1} = J_k + (Δr − J_k Δx) Δxᵀ / ΔxᵀΔx  J_0 = I
 //! stop    max_i |exp(r_i) − 1| ≤ tolerance   (default 2 %)
 //! ```
-//! J_0 = I is the bonded-particle model's own scaling: the elastic slope is proportional to the
-//! bonds' modulus, and with the bonds' strengths held each macro strength follows its own
-//! micro-strength to first order; the cross-terms (UCS depends on t as well as on c) are learnt
-//! by the Broyden updates. Every evaluation (both runs, their summaries and loading curves) is
-//! handed back to the caller, which keeps them ([`Evaluation`]).
+//! Why ks/kn and not the cohesion c for the UCS: with γ_int = 1.3 the bonds of a compressed
+//! prism break in tension, never in shear, so the UCS does not depend on c at all (on a prism
+//! of 7 diameters across, UCS 25.13 MPa with c = 45 and with c = 200 MPa, for φ = 18° and 35°
+//! alike), and UCS/σ_t stays ≈ 7; the shear stiffness ks/kn sets it (ks/kn 0.1, 0.3, 0.6, 1.0:
+//! UCS/σ_t 4.8, 7.0, 15.0, 15.4 on that prism; docs/results.md, "Materials"). J_0 = I is the
+//! model's own first-order scaling (E ∝ E_micro, σ_t ∝ t, UCS/σ_t rising with ks/kn); the
+//! cross-terms are learnt by the Broyden updates. A ratio above ≈ 15 is out of reach at
+//! γ_int = 1.3. A larger ks/kn stiffens the contacts: with the `p_wave` time-step rule the step
+//! may then exceed the critical one, so the runs here take the `critical` rule when `[time]`
+//! says so (a shear box of the material must use the same `[time]`). Every evaluation (both
+//! runs, their summaries and loading curves) is handed back to the caller, which keeps them
+//! ([`Evaluation`]).
 //!
 //! The prism is generated like the shear boxes' packings (the same generator, radius spread and
 //! porosity), with `diameters_across` mean particle diameters across its width, so that a
@@ -42,7 +50,9 @@ use crate::sim::{ExperimentConfig, Log, PackingConfig, SimConfig, load_packing};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MacroProperties {
-    /// Young's modulus, the slope of the compression curve over 10–50 % of its peak [Pa].
+    /// Young's modulus of the deforming part of the prism: the slope of the compression curve
+    /// over 10–50 % of its peak, times L_free/L0 (the driven end layers move rigidly; see
+    /// [`crate::dem::experiment::uniaxial::UniaxialSetup::free_length_m`]) [Pa].
     pub youngs_modulus_pa: f64,
     /// Direct-tension strength, the peak of the tension test [Pa].
     pub tensile_strength_pa: f64,
@@ -151,6 +161,10 @@ pub struct CalibrationSpec {
     /// Most evaluations (each a compression and a tension run) [-]. Default 12.
     #[serde(default = "d_max_evaluations")]
     pub max_evaluations: u64,
+    /// The time step and damping of the runs (a `[time]` table; gravity must stay 0). Default
+    /// the uniaxial protocol's: dt = 0.5·min R/√(E/ρ), damping 0.4.
+    #[serde(default)]
+    pub time: crate::sim::TimeConfig,
 }
 
 impl CalibrationSpec {
@@ -176,6 +190,9 @@ impl CalibrationSpec {
         p.generate_spec().validate()?;
         if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
             bail!("tolerance = {} must be in (0, 1)", self.tolerance);
+        }
+        if self.time.gravity_m_s2 != [0.0; 3] {
+            bail!("time.gravity_m_s2 must be 0: the prism is tested without gravity");
         }
         if self.max_evaluations == 0 || self.max_evaluations > 100 {
             bail!(
@@ -233,12 +250,12 @@ pub struct Calibration {
     pub termination: String,
 }
 
-/// The micro-parameters the solver moves: E_micro, t, c, taken from and put into a material.
+/// The micro-parameters the solver moves: E_micro, t, ks/kn, taken from and put into a material.
 fn params_of(m: &Material) -> Vector3<f64> {
     Vector3::new(
         m.young_modulus_pa.ln(),
         m.tensile_strength_pa.ln(),
-        m.cohesion_pa.ln(),
+        m.ks_over_kn.ln(),
     )
 }
 
@@ -246,7 +263,7 @@ fn material_of(x: &Vector3<f64>, base: &Material) -> Material {
     Material {
         young_modulus_pa: x[0].exp(),
         tensile_strength_pa: x[1].exp(),
-        cohesion_pa: x[2].exp(),
+        ks_over_kn: x[2].exp(),
         ..*base
     }
 }
@@ -276,7 +293,7 @@ impl Uniaxial<'_> {
                 generate: Some(self.spec.prism.generate_spec()),
                 ..Default::default()
             },
-            time: Default::default(),
+            time: self.spec.time,
             experiment: ExperimentConfig::Uniaxial(spec),
             output: Default::default(),
             measure: Default::default(),
@@ -300,7 +317,9 @@ impl Uniaxial<'_> {
         let (compression, compression_curve) = self.run(material, Loading::Compression)?;
         let (tension, tension_curve) = self.run(material, Loading::Tension)?;
         let measured = MacroProperties {
-            youngs_modulus_pa: compression.result.young_modulus_pa,
+            youngs_modulus_pa: compression
+                .setup
+                .free_length_modulus(compression.result.young_modulus_pa),
             tensile_strength_pa: tension.result.peak_stress_pa,
             ucs_pa: compression.result.peak_stress_pa,
         };
@@ -316,11 +335,11 @@ impl Uniaxial<'_> {
             tension_curve,
         };
         self.log.info(&format!(
-            "calibration {}: E_micro {:.4} GPa, t {:.4} MPa, c {:.4} MPa → E {:.4} GPa ({:+.2} %), σ_t {:.4} MPa ({:+.2} %), UCS {:.3} MPa ({:+.2} %)",
+            "calibration {}: E_micro {:.4} GPa, t {:.4} MPa, ks/kn {:.4} → E {:.4} GPa ({:+.2} %), σ_t {:.4} MPa ({:+.2} %), UCS {:.3} MPa ({:+.2} %)",
             e.index,
             material.young_modulus_pa / 1e9,
             material.tensile_strength_pa / 1e6,
-            material.cohesion_pa / 1e6,
+            material.ks_over_kn,
             measured.youngs_modulus_pa / 1e9,
             100.0 * rel_error[0],
             measured.tensile_strength_pa / 1e6,
@@ -469,7 +488,7 @@ pub fn calibrate(
             generate: Some(spec.prism.generate_spec()),
             ..Default::default()
         },
-        time: Default::default(),
+        time: spec.time,
         experiment: ExperimentConfig::Uniaxial(UniaxialSpec::new(Loading::Compression)),
         output: Default::default(),
         measure: Default::default(),
@@ -547,8 +566,8 @@ mod tests {
         let m = Material::default();
         let back = material_of(&params_of(&m), &m);
         assert!((back.young_modulus_pa / m.young_modulus_pa - 1.0).abs() < 1e-12);
-        assert!((back.cohesion_pa / m.cohesion_pa - 1.0).abs() < 1e-12);
-        assert_eq!(back.ks_over_kn, m.ks_over_kn);
+        assert!((back.ks_over_kn / m.ks_over_kn - 1.0).abs() < 1e-12);
+        assert_eq!(back.cohesion_pa, m.cohesion_pa);
     }
 
     #[test]

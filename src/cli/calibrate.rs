@@ -1,5 +1,5 @@
 //! `riedel calibrate SPEC.toml --out DIR`: find the micro-parameters (bond E, tensile strength,
-//! cohesion) that give target macro properties (E, σ_t in direct tension, UCS) within the
+//! ks/kn) that give target macro properties (E, σ_t in direct tension, UCS) within the
 //! tolerance on a generated prism ([`crate::calibrate`]).
 //!
 //! Writes into `--out`, as one output set: `material.toml` (a `[material]` table a sim config
@@ -44,7 +44,7 @@ struct Row {
     evaluation: usize,
     young_modulus_micro_pa: f64,
     tensile_strength_micro_pa: f64,
-    cohesion_micro_pa: f64,
+    ks_over_kn: f64,
     youngs_modulus_pa: f64,
     tensile_strength_pa: f64,
     ucs_pa: f64,
@@ -58,7 +58,7 @@ fn row(e: &Evaluation) -> Row {
         evaluation: e.index,
         young_modulus_micro_pa: e.material.young_modulus_pa,
         tensile_strength_micro_pa: e.material.tensile_strength_pa,
-        cohesion_micro_pa: e.material.cohesion_pa,
+        ks_over_kn: e.material.ks_over_kn,
         youngs_modulus_pa: e.measured.youngs_modulus_pa,
         tensile_strength_pa: e.measured.tensile_strength_pa,
         ucs_pa: e.measured.ucs_pa,
@@ -191,6 +191,18 @@ pub fn run(a: CalibrateArgs, g: Global) -> Result<()> {
     }
     set.commit(serde_json::json!({ "spec": a.spec.display().to_string() }))?;
     let e = &result.rel_error;
+    if a.measure_only {
+        let m = &result.measured;
+        crate::outln!(
+            "{stem}: E {:.4} GPa, σ_t {:.4} MPa, UCS {:.3} MPa (measured, the start material; {} spheres) → {}",
+            m.youngs_modulus_pa / 1e9,
+            m.tensile_strength_pa / 1e6,
+            m.ucs_pa / 1e6,
+            result.particles,
+            out.join("calibration.json").display()
+        )?;
+        return Ok(());
+    }
     crate::outln!(
         "{}: E {:+.2} %, σ_t {:+.2} %, UCS {:+.2} % after {} evaluations ({}) → {}",
         stem,

@@ -4,6 +4,7 @@ pub mod dem;
 pub mod fig7;
 pub mod fig8;
 pub mod fig8a;
+pub mod ladder;
 pub mod resolution;
 pub mod svg;
 pub mod tables;

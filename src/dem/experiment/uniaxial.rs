@@ -101,6 +101,12 @@ impl UniaxialSpec {
 pub struct UniaxialSetup {
     /// Initial length L0 [m].
     pub length_m: f64,
+    /// L0 less the two driven end layers (each `group_thickness_radii` mean radii of centres),
+    /// the part that deforms [m]. The end layers move rigidly, so the modulus of the material
+    /// is E·L_free/L0 ([`UniaxialSetup::free_length_modulus`]): on prisms of 5 to 20 diameters
+    /// across, E from ε = 2vt/L0 falls by 15 % while this one stays within ±1 %
+    /// (docs/results.md, "Materials").
+    pub free_length_m: f64,
     /// Cross-section A [m²].
     pub area_m2: f64,
     /// Speed of each end v [m/s].
@@ -113,6 +119,13 @@ pub struct UniaxialSetup {
     bottom: Vec<u32>,
     #[serde(skip)]
     top: Vec<u32>,
+}
+
+impl UniaxialSetup {
+    /// The modulus of the deforming part [Pa] from the modulus `e_pa` measured over L0 [Pa].
+    pub fn free_length_modulus(&self, e_pa: f64) -> f64 {
+        e_pa * self.free_length_m / self.length_m
+    }
 }
 
 /// One sample of the loading curve.
@@ -250,6 +263,7 @@ pub fn prepare(sim: &mut Sim, spec: &UniaxialSpec) -> Result<UniaxialSetup, DemE
     ];
     Ok(UniaxialSetup {
         length_m,
+        free_length_m: length_m - 2.0 * band,
         area_m2,
         end_speed_m_s: v,
         n_bottom: bottom.len(),

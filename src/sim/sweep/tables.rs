@@ -163,6 +163,20 @@ pub fn write_sweep_outputs(
             && w[0].diameters_across_t != w[1].diameters_across_t
     });
     if several {
+        // the ladder: every run against d/T, the trends and their extrapolation (issue 23)
+        let trends = crate::report::ladder::trends(&runs, 1);
+        write_string_atomic(
+            &reports.join("ladder_trends.csv"),
+            &String::from_utf8(csv_table_bytes(trends.iter())?)?,
+        )?;
+        write_string_atomic(
+            &reports.join("ladder.svg"),
+            &crate::report::ladder::ladder_svg(
+                &runs,
+                &trends,
+                "The resolution ladder: ω and S/T against d/T, every realization, the trend and its extrapolation to d/T → 0",
+            )?,
+        )?;
         let rows: Vec<DemRun> = by_res.into_iter().cloned().collect();
         write_string_atomic(
             &reports.join("resolution.csv"),
