@@ -6,5 +6,5 @@ set -uo pipefail
 R=${RIEDEL:-riedel}
 for m in ice_ih granite mars_basalt; do
   echo "== $(date -u +%FT%TZ) $m"
-  "$R" calibrate "sims/materials/$m.toml" --out "sims/materials/$m" || echo "($m: not within the tolerance, see sims/materials/$m/)"
+  nice -n 10 "$R" calibrate "sims/materials/$m.toml" --out "sims/materials/$m" --threads 1 || echo "($m: not within the tolerance, see sims/materials/$m/)"
 done

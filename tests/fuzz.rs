@@ -173,3 +173,77 @@ fn dbscan_far_points_do_not_panic() {
         assert_eq!(dbscan(&pts, 0.5, 1), dbscan_brute_force(&pts, 0.5, 1));
     }
 }
+
+/// A GeoJSON position: 0–4 numbers, ordinary, huge, tiny, negative zero, or not finite as JSON
+/// spells them (issue 27: `[12]` panicked).
+fn position() -> impl Strategy<Value = String> {
+    let num = prop_oneof![
+        (-1e3f64..1e3).prop_map(|v| format!("{v}")),
+        Just("1e308".to_string()),
+        Just("-1e308".to_string()),
+        Just("1e-320".to_string()),
+        Just("-0".to_string()),
+        Just("null".to_string()),
+        Just("\"1\"".to_string()),
+    ];
+    prop::collection::vec(num, 0..5).prop_map(|v| format!("[{}]", v.join(",")))
+}
+
+/// The header of the shipped catalogue, with columns dropped, repeated, swapped or misspelt.
+fn catalogue_header() -> impl Strategy<Value = (Vec<usize>, Option<(usize, String)>)> {
+    let n = shipped_catalogue_header().len();
+    (
+        prop::collection::vec(0..n, 0..n + 2),
+        prop::option::of((0..n, "[a-z_]{0,12}")),
+    )
+}
+
+fn shipped_catalogue_header() -> Vec<String> {
+    let text = String::from_utf8(shipped("datasets/catalogue.csv")).unwrap();
+    text.lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    /// Any position in a LineString or MultiLineString: Ok, or an error naming the file.
+    #[test]
+    fn geojson_positions_never_panic(ps in prop::collection::vec(position(), 0..5), multi in any::<bool>()) {
+        let coords = format!("[{}]", ps.join(","));
+        let geometry = if multi {
+            format!(r#"{{"type":"MultiLineString","coordinates":[{coords},[[0,0],[1,1]]]}}"#)
+        } else {
+            format!(r#"{{"type":"LineString","coordinates":{coords}}}"#)
+        };
+        let text = format!(
+            r#"{{"type":"FeatureCollection","features":[{{"type":"Feature","properties":{{"name":"a"}},"geometry":{geometry}}}]}}"#
+        );
+        if let Err(e) = riedel::traces::read::read_geojson(&text, "f.geojson", None) {
+            prop_assert!(e.to_string().contains("f.geojson"), "{e}");
+        }
+    }
+
+    /// The shipped catalogue's rows under any arrangement of its header: Ok, or an error that
+    /// names the file.
+    #[test]
+    fn catalogue_headers_never_panic((cols, typo) in catalogue_header()) {
+        let names = shipped_catalogue_header();
+        let mut header: Vec<String> = cols.iter().map(|&i| names[i].clone()).collect();
+        if let Some((i, t)) = typo {
+            if i < header.len() {
+                header[i] = t;
+            }
+        }
+        let text = String::from_utf8(shipped("datasets/catalogue.csv")).unwrap();
+        let body: String = text.lines().skip(1).map(|l| format!("{l}\n")).collect();
+        let csv = format!("{}\n{body}", header.join(","));
+        if let Err(e) = riedel::inversion::catalogue::Catalogue::parse(&csv, "f.csv") {
+            prop_assert!(e.to_string().contains("f.csv"), "{e}");
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! The measurement against hand labels of fields it was not tuned on (issue 23, item 2).
+//!
+//! `tests/fixtures/labelled/` holds, for three Yade fields and two riedel fields, the en-echelon
+//! set labelled by eye without riedel's measurement (segment end points per offset, and their
+//! summary per rule). The issue's tolerances: the count within ±1, ω within 3°, S within 15 %
+//! of the labels' `longer` set, at every labelled offset.
+//!
+//! **Today the measurement does not meet them** (0 of 22 comparisons with either method;
+//! `reports/measure_vs_labels.csv`, made by `scripts/measure_vs_labels.py`): the spectral
+//! method finds 0–6 fractures fewer than the labels, an ω 1–10° lower and an S 1.3–3.0 ×
+//! theirs: it keeps one fracture per period of a regular comb, where the labelled sets are
+//! irregular; the DBSCAN method, with its default options, finds 0–2 fractures. So this test is `#[ignore]`d: it is the
+//! acceptance test of a measurement that finds the set, run with
+//! `cargo test --release --test labelled -- --ignored`. A test that checks only what passes
+//! today would say nothing.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{ok, riedel};
+
+/// The tolerances of the issue.
+const COUNT_TOL: i64 = 1;
+const OMEGA_TOL_DEG: f64 = 3.0;
+const SPACING_TOL: f64 = 0.15;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// One labelled field: how to measure it, and where its labels are.
+struct Field {
+    labels: &'static str,
+    /// `measure` arguments before `--at-offset-m` (paths relative to the repository root).
+    args: Vec<String>,
+    offsets_m: &'static [f64],
+}
+
+fn yade(file: &str, t: f64, box_m: &str) -> Vec<String> {
+    let mut a: Vec<String> = vec!["measure".into(), "--yade".into(), file.into()];
+    for s in [
+        "--top-z-m",
+        &t.to_string(),
+        "--thickness-m",
+        &t.to_string(),
+        &format!("--box-m={box_m}"),
+        "--drive-start-iter",
+        "200",
+        "--speed-m-s",
+        "0.1",
+    ] {
+        a.push(s.to_string());
+    }
+    a
+}
+
+fn fields() -> Vec<Field> {
+    vec![
+        Field {
+            labels: "yade_T60_d8",
+            args: yade(
+                "tests/fixtures/yade/cracks_shear_box.txt",
+                60.0,
+                "-75,75,-300,300",
+            ),
+            offsets_m: &[0.2, 0.3, 0.4],
+        },
+        Field {
+            labels: "yade_T100_d10_seed11",
+            args: yade(
+                "tests/fixtures/yade_d10/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
+        Field {
+            labels: "yade_T100_d10_seed12",
+            args: yade(
+                "tests/fixtures/yade_d10_seed12/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
+        Field {
+            labels: "riedel_PSS_Tref_d7_seed1",
+            args: vec![
+                "measure".into(),
+                "tests/fixtures/labelled/riedel_PSS_Tref_d7_seed1".into(),
+            ],
+            offsets_m: &[0.5, 1.0],
+        },
+        Field {
+            labels: "riedel_TT_20_d7_seed1",
+            args: vec![
+                "measure".into(),
+                "tests/fixtures/labelled/riedel_TT_20_d7_seed1".into(),
+            ],
+            offsets_m: &[0.5, 1.0],
+        },
+    ]
+}
+
+/// (n, ω mean [deg], S mean [m]) of a field's `longer` labels at an offset.
+fn label(dir: &Path, offset_m: f64) -> (i64, f64, f64) {
+    let mut r = csv::Reader::from_path(dir.join("label_summary.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    for row in r.records() {
+        let row = row.unwrap();
+        let off: f64 = row[col("offset_m")].parse().unwrap();
+        if (off - offset_m).abs() < 1e-9 && &row[col("rule")] == "longer" {
+            return (
+                row[col("n_fractures")].parse().unwrap(),
+                row[col("omega_deg_mean")].parse().unwrap(),
+                row[col("spacing_m_mean")].parse().unwrap(),
+            );
+        }
+    }
+    panic!("{}: no `longer` row at {offset_m} m", dir.display());
+}
+
+#[test]
+fn every_field_has_labels_at_its_offsets() {
+    // Not ignored: the fixtures the acceptance test needs are there and readable.
+    for f in fields() {
+        let dir = root().join("tests/fixtures/labelled").join(f.labels);
+        for &o in f.offsets_m {
+            let (n, w, s) = label(&dir, o);
+            assert!(n >= 2 && w > 0.0 && w < 90.0 && s > 0.0, "{}", f.labels);
+        }
+    }
+}
+
+#[test]
+#[ignore = "the measurement misses the labelled sets today (issue 23 item 2; reports/measure_vs_labels.csv)"]
+fn the_measurement_finds_the_labelled_set() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut misses = Vec::new();
+    for f in fields() {
+        let dir = root().join("tests/fixtures/labelled").join(f.labels);
+        for &o in f.offsets_m {
+            let out = tmp.path().join(format!("{}_{o}", f.labels));
+            let mut args: Vec<String> = f.args.clone();
+            args.extend([
+                format!("--at-offset-m={o}"),
+                "--out".into(),
+                out.display().to_string(),
+            ]);
+            let a: Vec<&str> = args.iter().map(String::as_str).collect();
+            ok(riedel(&root(), &a));
+            let m: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("measure.json")).unwrap())
+                    .unwrap();
+            let m = &m["measurement"];
+            let n = m["n_fractures"].as_i64().unwrap_or(0);
+            let w = m["omega_mean_deg"].as_f64().unwrap_or(f64::NAN);
+            let s = m["spacing_mean_m"].as_f64().unwrap_or(f64::NAN);
+            let (ln, lw, ls) = label(&dir, o);
+            let passes = (n - ln).abs() <= COUNT_TOL
+                && (w - lw).abs() <= OMEGA_TOL_DEG
+                && (s / ls - 1.0).abs() <= SPACING_TOL;
+            if !passes {
+                misses.push(format!(
+                    "{} at {o} m: n {n} ω {w:.1}° S {s:.0} m; labels n {ln} ω {lw:.1}° S {ls:.0} m",
+                    f.labels
+                ));
+            }
+        }
+    }
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
