@@ -165,9 +165,27 @@ pub struct CalibrationSpec {
     /// the uniaxial protocol's: dt = 0.5·min R/√(E/ρ), damping 0.4.
     #[serde(default)]
     pub time: crate::sim::TimeConfig,
+    /// Whether the UCS is a target. Default true. With false, ks/kn is held at the start's and
+    /// only E and σ_t are solved for; the UCS is measured and reported beside its target but
+    /// not driven — for materials whose UCS/σ_t the model cannot reach (≈ 8 at most at 10
+    /// diameters across with γ_int = 1.3; docs/results.md, "Materials").
+    #[serde(default = "d_true")]
+    pub fit_ucs: bool,
+}
+
+fn d_true() -> bool {
+    true
 }
 
 impl CalibrationSpec {
+    /// The misfits the calibration must bring within the tolerance: E, σ_t, and the UCS when
+    /// it is a target (`fit_ucs`) [1].
+    pub fn worst_misfit(&self, m: &MacroProperties) -> f64 {
+        let r = m.rel_error(&self.target);
+        let n = if self.fit_ucs { 3 } else { 2 };
+        r[..n].iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    }
+
     /// Parse a calibration TOML (`[target]`, `[prism]`, optional `[start]`, `tolerance`,
     /// `max_evaluations`), checked.
     pub fn from_toml_str(text: &str) -> Result<Self> {
@@ -351,10 +369,16 @@ impl Uniaxial<'_> {
         self.evaluations.push((material, measured));
         let t = self.spec.target.to_vec();
         let m = measured.to_vec();
+        // Without a UCS target its misfit is 0 to the solver: with J_0 = I the Broyden updates
+        // then never couple ks/kn to the others, and its step stays exactly 0.
         Ok(Vector3::new(
             (m[0] / t[0]).ln(),
             (m[1] / t[1]).ln(),
-            (m[2] / t[2]).ln(),
+            if self.spec.fit_ucs {
+                (m[2] / t[2]).ln()
+            } else {
+                0.0
+            },
         ))
     }
 }
@@ -533,11 +557,7 @@ pub fn calibrate(
         },
         Err(e) => return Err(anyhow::anyhow!("{e:#}").context("calibration stopped")),
     };
-    let worst = |m: &MacroProperties| {
-        m.rel_error(&spec.target)
-            .iter()
-            .fold(0.0f64, |a, v| a.max(v.abs()))
-    };
+    let worst = |m: &MacroProperties| spec.worst_misfit(m);
     let (material, measured) = *problem
         .evaluations
         .iter()

@@ -125,10 +125,16 @@ pub fn material_toml(c: &Calibration, spec_path: &Path) -> Result<String> {
         ),
         ("UCS", t.ucs_pa, m.ucs_pa, c.rel_error[2]),
     ] {
+        let not_a_target = name == "UCS" && !c.spec.fit_ucs;
         let _ = writeln!(
             s,
-            "# {name}: target {target:.6e} Pa, measured {got:.6e} Pa ({:+.2} %)",
-            100.0 * err
+            "# {name}: target {target:.6e} Pa, measured {got:.6e} Pa ({:+.2} %){}",
+            100.0 * err,
+            if not_a_target {
+                " — not a target (fit_ucs = false: ks/kn held at the start's)"
+            } else {
+                ""
+            }
         );
     }
     #[derive(serde::Serialize)]
@@ -204,11 +210,12 @@ pub fn run(a: CalibrateArgs, g: Global) -> Result<()> {
         return Ok(());
     }
     crate::outln!(
-        "{}: E {:+.2} %, σ_t {:+.2} %, UCS {:+.2} % after {} evaluations ({}) → {}",
+        "{}: E {:+.2} %, σ_t {:+.2} %, UCS {:+.2} %{} after {} evaluations ({}) → {}",
         stem,
         100.0 * e[0],
         100.0 * e[1],
         100.0 * e[2],
+        if spec.fit_ucs { "" } else { " (not a target)" },
         result.evaluations,
         result.termination,
         out.join(name).display()

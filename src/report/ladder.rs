@@ -111,18 +111,30 @@ fn line(p: &[(f64, f64)]) -> Option<(f64, f64)> {
     Some((my - b * mx, b))
 }
 
-/// The runs grouped by rung (x), in increasing x.
+/// Realizations of one rung differ in their measured d/T (each packing has its own mean
+/// radius: 10.004 and 10.012 diameters across T for two packings of the 10 rung); runs within
+/// this relative distance of a rung's first are of that rung [1]. The ladder's rungs are ≥ 40 %
+/// apart.
+pub const RUNG_TOLERANCE: f64 = 0.05;
+
+/// The runs grouped by rung, in increasing x; a rung's x is the mean of its runs'.
 fn rungs(p: &[(f64, f64)]) -> Vec<(f64, Vec<f64>)> {
-    let mut v: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut groups: Vec<(f64, Vec<(f64, f64)>)> = Vec::new();
     let mut sorted = p.to_vec();
     sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (x, y) in sorted {
-        match v.last_mut() {
-            Some((x0, ys)) if (*x0 - x).abs() <= 1e-9 * x.abs().max(1e-12) => ys.push(y),
-            _ => v.push((x, vec![y])),
+        match groups.last_mut() {
+            Some((x0, g)) if (x - *x0).abs() <= RUNG_TOLERANCE * x0.abs() => g.push((x, y)),
+            _ => groups.push((x, vec![(x, y)])),
         }
     }
-    v
+    groups
+        .into_iter()
+        .map(|(_, g)| {
+            let x = g.iter().map(|q| q.0).sum::<f64>() / g.len() as f64;
+            (x, g.into_iter().map(|q| q.1).collect())
+        })
+        .collect()
 }
 
 /// The trend of one configuration, set and quantity, with its bootstrap (`seed`); `None` with
@@ -133,7 +145,12 @@ pub fn trend(runs: &[DemRun], config: &str, set: Set, q: Quantity, seed: u64) ->
     if groups.len() < 2 {
         return None;
     }
-    let (a, b) = line(&p)?;
+    // every run at its rung's d/T (the mean of the rung's), as the bootstrap resamples them
+    let at_rungs: Vec<(f64, f64)> = groups
+        .iter()
+        .flat_map(|(x, ys)| ys.iter().map(move |y| (*x, *y)))
+        .collect();
+    let (a, b) = line(&at_rungs)?;
     // lack of fit of the rung means, against the pooled within-rung variance
     let (mut ss, mut dof_w) = (0.0, 0usize);
     for (_, ys) in &groups {
@@ -141,7 +158,11 @@ pub fn trend(runs: &[DemRun], config: &str, set: Set, q: Quantity, seed: u64) ->
         ss += ys.iter().map(|y| (y - m).powi(2)).sum::<f64>();
         dof_w += ys.len() - 1;
     }
-    let pooled = if dof_w > 0 { ss / dof_w as f64 } else { f64::NAN };
+    let pooled = if dof_w > 0 {
+        ss / dof_w as f64
+    } else {
+        f64::NAN
+    };
     let chi2 = if groups.len() >= 3 && pooled > 0.0 {
         groups
             .iter()
@@ -172,7 +193,10 @@ pub fn trend(runs: &[DemRun], config: &str, set: Set, q: Quantity, seed: u64) ->
     let hi = crate::stats::quantile_sorted(&reps, 0.975);
     let thin = groups.iter().filter(|(_, ys)| ys.len() < 2).count();
     let why_not = if groups.len() < 3 {
-        format!("{} rungs: a line through two points defines nothing", groups.len())
+        format!(
+            "{} rungs: a line through two points defines nothing",
+            groups.len()
+        )
     } else if thin > 0 {
         format!("{thin} rung(s) with a single run: no scatter to judge the line by")
     } else if !(chi2 <= MAX_REDUCED_CHI2) {
@@ -260,7 +284,8 @@ mod tests {
         }
     }
 
-    /// S/T = 1 + 10·(d/T) with a small alternating scatter: the intercept comes back as 1 within
+    /// S/T = 1 + 10·(d/T) with a small alternating scatter, four realizations a rung whose d/T
+    /// differ by up to 1 % (grouped into one rung each): the intercept comes back as 1 within
     /// its interval, the trend is defined; a rung pushed off the line makes it undefined.
     #[test]
     fn a_linear_ladder_extrapolates_and_a_kinked_one_does_not() {
@@ -273,7 +298,9 @@ mod tests {
                 } else {
                     format!("PSS_Tref_d{d}")
                 };
-                runs.push(run(&id, *d, 1.0 + 10.0 / d + e, s));
+                // each packing has its own mean radius: its d/T is a little off the rung's
+                let d_real = d * (1.0 + 0.003 * s as f64);
+                runs.push(run(&id, d_real, 1.0 + 10.0 / d + e, s));
             }
         }
         let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
@@ -281,7 +308,10 @@ mod tests {
         assert!(t.defined, "{t:?}");
         assert!((t.slope - 10.0).abs() < 0.2, "{t:?}");
         assert!(t.intercept_lo < 1.0 && 1.0 < t.intercept_hi, "{t:?}");
-        for r in runs.iter_mut().filter(|r| r.diameters_across_t == 14.0) {
+        for r in runs
+            .iter_mut()
+            .filter(|r| (r.diameters_across_t - 14.0).abs() < 0.5)
+        {
             r.longer.as_mut().unwrap().s_over_t += 0.5;
         }
         let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
@@ -289,7 +319,7 @@ mod tests {
         // two rungs define nothing
         let two: Vec<DemRun> = runs
             .into_iter()
-            .filter(|r| r.diameters_across_t <= 7.0)
+            .filter(|r| r.diameters_across_t < 7.5)
             .collect();
         let t = trend(&two, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
         assert!(!t.defined && t.why_not.contains("2 rungs"), "{t:?}");
@@ -354,8 +384,16 @@ fn draw<'a>(
         .fold(0.1f64, f64::max)
         * 1.08;
     let specs = [
-        (Set::FirstGeneration, Quantity::OmegaDeg, "(a) first generation: ω [°]"),
-        (Set::FirstGeneration, Quantity::SOverT, "(b) first generation: S/T"),
+        (
+            Set::FirstGeneration,
+            Quantity::OmegaDeg,
+            "(a) first generation: ω [°]",
+        ),
+        (
+            Set::FirstGeneration,
+            Quantity::SOverT,
+            "(b) first generation: S/T",
+        ),
         (Set::Longer, Quantity::OmegaDeg, "(c) longer set: ω [°]"),
         (Set::Longer, Quantity::SOverT, "(d) longer set: S/T"),
     ];
@@ -404,8 +442,7 @@ fn draw<'a>(
             for (x, ys) in rungs(&p) {
                 let m = ys.iter().sum::<f64>() / ys.len() as f64;
                 let sd = (ys.len() > 1).then(|| {
-                    (ys.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (ys.len() - 1) as f64)
-                        .sqrt()
+                    (ys.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (ys.len() - 1) as f64).sqrt()
                 });
                 super::svg::error_bars(&mut chart, (x, m), None, sd, 0.0, col.stroke_width(1))?;
                 chart.draw_series(std::iter::once(Circle::new((x, m), 5, col.filled())))?;
