@@ -13,6 +13,8 @@
 //! * **Notes**: the caller's lines (why a refit is not drawn, …) and the figure's own, under the
 //!   legend.
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -344,15 +346,12 @@ pub fn fig8_svg(
     Ok(finish(&buf, &[overlay]))
 }
 
-fn draw<'a>(
-    buf: &'a mut String,
-    set: &EchelonSet,
-    fit: Option<&FitResult>,
-    title: &str,
-    notes: &[String],
-) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
-    // The axes hold every point and its error bar (a DEM point above S/T = 4 was drawn off the
-    // plot).
+/// The plot's chart: ω [deg] across, S/T up.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The ends of the axes (ω [deg], S/T [-]): they hold every point and its error bar (a DEM
+/// point above S/T = 4 was drawn off the plot).
+fn axes_max(set: &EchelonSet) -> (f64, f64) {
     let top = set
         .records
         .iter()
@@ -373,17 +372,82 @@ fn draw<'a>(
     } else {
         4.0
     };
-    let mut plan = plan(fit, notes, x_max);
-    let series = series(set);
-    let n_lab = series.iter().filter(|s| s.rank() == 2).count();
-    if n_lab > LAB_SHAPES {
-        plan.notes.push(format!(
-            "{n_lab} laboratory series and {LAB_SHAPES} marker shapes for them: the shapes repeat \
-             (every point and its source are in fit_points.csv)"
-        ));
+    (x_max, y_max)
+}
+
+/// The legend's blocks: curves, then the points' shapes, then the colours, then the notes.
+struct LegendBlocks {
+    curves: Vec<Entry>,
+    points: Vec<Entry>,
+    modes: Vec<Entry>,
+    /// Whether a point has an error bar.
+    any_sd: bool,
+    /// The notes, wrapped.
+    notes: Vec<String>,
+}
+
+impl LegendBlocks {
+    fn new(set: &EchelonSet, series: &[Series], plan: &Plan, x_max: f64) -> Self {
+        let points: Vec<Entry> = series
+            .iter()
+            .map(|s| {
+                Entry::new(
+                    Key::Marker {
+                        shape: s.shape,
+                        colour: SAMPLE,
+                        filled: true,
+                    },
+                    s.label(),
+                )
+            })
+            .collect();
+        let modes: Vec<Entry> = [Mode::Pss, Mode::Transtension, Mode::Transpression]
+            .into_iter()
+            .filter(|m| set.records.iter().any(|r| r.mode == *m))
+            .map(|m| Entry::new(Key::Swatch(mode_colour(m)), mode_name(m)))
+            .collect();
+        let any_sd = set
+            .records
+            .iter()
+            .any(|r| r.s_over_t_sd.is_some() || r.omega_sd.is_some());
+        let mut notes: Vec<String> = Vec::new();
+        if plan.below_zero {
+            notes.push("The bands reach below S/T = 0 and are cut at the axis.".into());
+        }
+        for n in &plan.notes {
+            notes.extend(wrap(n, LEGEND_W, LEGEND_SIZE as f64 / 1.24));
+        }
+        LegendBlocks {
+            curves: curve_entries(plan, x_max),
+            points,
+            modes,
+            any_sd,
+            notes,
+        }
     }
 
-    // The legend: curves, then the points' shapes, then the colours, then the notes.
+    /// Height of the legend and the notes [px].
+    fn height(&self) -> i32 {
+        let rows = |n: usize, cols: usize| n.div_ceil(cols) as i32;
+        rows(self.curves.len(), 2) * ROW_H
+            + if self.points.is_empty() {
+                0
+            } else {
+                HEADER_H + rows(self.points.len(), 2) * ROW_H
+            }
+            + if self.modes.is_empty() {
+                0
+            } else {
+                HEADER_H + ROW_H
+            }
+            + self.notes.len() as i32 * NOTE_H
+            + 40
+    }
+}
+
+/// The legend's curves: Equation 8 and, when drawn, the refit, its bands and the no-data
+/// shading.
+fn curve_entries(plan: &Plan, x_max: f64) -> Vec<Entry> {
     let mut curves = Vec::new();
     curves.push(Entry::new(
         Key::Line {
@@ -393,137 +457,104 @@ fn draw<'a>(
         },
         "Equation 8, published (a 1.2, b 2.5, c 1, d π/2)",
     ));
-    if let Some(f) = plan.fit {
-        let p = f.params;
-        curves.push(Entry::new(
-            Key::Line {
-                colour: RED,
-                width: 2,
-                dashed: false,
-            },
-            format!(
-                "refit: a {:.3}, b {:.3}, c {:.3}, d {:.3}",
-                p.a, p.b, p.c, p.d
-            ),
-        ));
-        if let Some(b) = &f.bootstrap {
-            if !plan.curve.is_empty() {
-                curves.push(Entry::new(
-                    Key::Band {
-                        colour: RED,
-                        opacity: 0.3,
-                    },
-                    format!(
-                        "95 % curve band ({} replicates, {} failed)",
-                        b.replicates, b.failed
-                    ),
-                ));
-            }
-            if !plan.pred.is_empty() {
-                curves.push(Entry::new(
-                    Key::Band {
-                        colour: PINK,
-                        opacity: 0.45,
-                    },
-                    "95 % prediction band (bootstrap + residuals)",
-                ));
-            }
-        }
-        if let Some((a, b)) = plan.data {
-            let mut sides = Vec::new();
-            if a > 0.0 {
-                sides.push(format!("ω < {}°", fmt_deg(a)));
-            }
-            if b < x_max {
-                sides.push(format!("ω > {}°", fmt_deg(b)));
-            }
-            if !sides.is_empty() {
-                curves.push(Entry::new(
-                    Key::Band {
-                        colour: NO_DATA,
-                        opacity: NO_DATA_OPACITY,
-                    },
-                    format!("no data ({}): the refit extrapolates", sides.join(", ")),
-                ));
-            }
-        }
-    }
-    let points: Vec<Entry> = series
-        .iter()
-        .map(|s| {
-            Entry::new(
-                Key::Marker {
-                    shape: s.shape,
-                    colour: SAMPLE,
-                    filled: true,
+    let Some(f) = plan.fit else {
+        return curves;
+    };
+    let p = f.params;
+    curves.push(Entry::new(
+        Key::Line {
+            colour: RED,
+            width: 2,
+            dashed: false,
+        },
+        format!(
+            "refit: a {:.3}, b {:.3}, c {:.3}, d {:.3}",
+            p.a, p.b, p.c, p.d
+        ),
+    ));
+    if let Some(b) = &f.bootstrap {
+        if !plan.curve.is_empty() {
+            curves.push(Entry::new(
+                Key::Band {
+                    colour: RED,
+                    opacity: 0.3,
                 },
-                s.label(),
-            )
-        })
-        .collect();
-    let modes: Vec<Entry> = [Mode::Pss, Mode::Transtension, Mode::Transpression]
-        .into_iter()
-        .filter(|m| set.records.iter().any(|r| r.mode == *m))
-        .map(|m| Entry::new(Key::Swatch(mode_colour(m)), mode_name(m)))
-        .collect();
-    let any_sd = set
-        .records
-        .iter()
-        .any(|r| r.s_over_t_sd.is_some() || r.omega_sd.is_some());
-    let mut note_lines: Vec<String> = Vec::new();
-    if plan.below_zero {
-        note_lines.push("The bands reach below S/T = 0 and are cut at the axis.".into());
-    }
-    for n in &plan.notes {
-        note_lines.extend(wrap(n, LEGEND_W, LEGEND_SIZE as f64 / 1.24));
-    }
-    let rows = |n: usize, cols: usize| n.div_ceil(cols) as i32;
-    let legend_h = rows(curves.len(), 2) * ROW_H
-        + if points.is_empty() {
-            0
-        } else {
-            HEADER_H + rows(points.len(), 2) * ROW_H
+                format!(
+                    "95 % curve band ({} replicates, {} failed)",
+                    b.replicates, b.failed
+                ),
+            ));
         }
-        + if modes.is_empty() {
-            0
-        } else {
-            HEADER_H + ROW_H
+        if !plan.pred.is_empty() {
+            curves.push(Entry::new(
+                Key::Band {
+                    colour: PINK,
+                    opacity: 0.45,
+                },
+                "95 % prediction band (bootstrap + residuals)",
+            ));
         }
-        + note_lines.len() as i32 * NOTE_H
-        + 40;
-    // The subtitle on at most two lines (the second cut with "…").
+    }
+    if let Some((a, b)) = plan.data {
+        let mut sides = Vec::new();
+        if a > 0.0 {
+            sides.push(format!("ω < {}°", fmt_deg(a)));
+        }
+        if b < x_max {
+            sides.push(format!("ω > {}°", fmt_deg(b)));
+        }
+        if !sides.is_empty() {
+            curves.push(Entry::new(
+                Key::Band {
+                    colour: NO_DATA,
+                    opacity: NO_DATA_OPACITY,
+                },
+                format!("no data ({}): the refit extrapolates", sides.join(", ")),
+            ));
+        }
+    }
+    curves
+}
+
+/// The subtitle on at most two lines (the second cut with "…").
+fn subtitle_lines(subtitle: &str) -> Vec<String> {
     let sub_w = WIDTH as f64 - 30.0;
-    let mut sub_lines = wrap(&plan.subtitle, sub_w, 12.0 / 1.24);
+    let mut sub_lines = wrap(subtitle, sub_w, 12.0 / 1.24);
     if sub_lines.len() > 2 {
         let rest = sub_lines[1..].join(" ");
         sub_lines.truncate(1);
         sub_lines.push(ellipsize(&rest, sub_w, 12.0 / 1.24));
     }
+    sub_lines
+}
+
+fn draw<'a>(
+    buf: &'a mut String,
+    set: &EchelonSet,
+    fit: Option<&FitResult>,
+    title: &str,
+    notes: &[String],
+) -> Result<Overlay, Box<dyn std::error::Error + 'a>> {
+    let (x_max, y_max) = axes_max(set);
+    let mut plan = plan(fit, notes, x_max);
+    let series = series(set);
+    let n_lab = series.iter().filter(|s| s.rank() == 2).count();
+    if n_lab > LAB_SHAPES {
+        plan.notes.push(format!(
+            "{n_lab} laboratory series and {LAB_SHAPES} marker shapes for them: the shapes repeat \
+             (every point and its source are in fit_points.csv)"
+        ));
+    }
+    let blocks = LegendBlocks::new(set, &series, &plan, x_max);
+    let sub_lines = subtitle_lines(&plan.subtitle);
     let title_h = TITLE_H + 16 * sub_lines.len().saturating_sub(1) as u32;
-    let height = title_h + PLOT_H + legend_h as u32;
+    let height = title_h + PLOT_H + blocks.height() as u32;
 
     let root = SVGBackend::with_string(buf, (WIDTH, height)).into_drawing_area();
     root.fill(&WHITE)?;
     let (head, rest) = root.split_vertically(title_h);
     let (plot, below) = rest.split_vertically(PLOT_H);
-    head.draw(&Text::new(
-        ellipsize(title, WIDTH as f64 - 30.0, 20.0 / 1.24),
-        (WIDTH as i32 / 2, 10),
-        ("sans-serif", 20)
-            .into_font()
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Top)),
-    ))?;
-    for (i, line) in sub_lines.iter().enumerate() {
-        head.draw(&Text::new(
-            line.clone(),
-            (WIDTH as i32 / 2, 36 + 16 * i as i32),
-            ("sans-serif", 12)
-                .into_font()
-                .color(&RGBColor(80, 80, 80))
-                .pos(Pos::new(HPos::Center, VPos::Top)),
-        ))?;
-    }
+    draw_head(&head, title, &sub_lines)?;
     let mut chart = ChartBuilder::on(&plot)
         .margin(15)
         .margin_top(5)
@@ -544,7 +575,43 @@ fn draw<'a>(
     let frame = Frame::of(&chart);
     mark(&mut chart)?;
     let mut overlay = Overlay::new(frame);
+    draw_curves(&mut overlay, &plan, x_max, y_max);
+    draw_points(&root, &mut chart, set, &series)?;
+    draw_legend(&below, &blocks)?;
+    root.present()?;
+    Ok(overlay)
+}
 
+/// The title and the subtitle's lines, centred.
+fn draw_head<DB: DrawingBackend>(
+    head: &DrawingArea<DB, Shift>,
+    title: &str,
+    sub_lines: &[String],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    head.draw(&Text::new(
+        ellipsize(title, WIDTH as f64 - 30.0, 20.0 / 1.24),
+        (WIDTH as i32 / 2, 10),
+        ("sans-serif", 20)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Top)),
+    ))?;
+    for (i, line) in sub_lines.iter().enumerate() {
+        head.draw(&Text::new(
+            line.clone(),
+            (WIDTH as i32 / 2, 36 + 16 * i as i32),
+            ("sans-serif", 12)
+                .into_font()
+                .color(&RGBColor(80, 80, 80))
+                .pos(Pos::new(HPos::Center, VPos::Top)),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Onto the overlay: the no-data shading, the refit's bands, Equation 8 and the refit (pale
+/// where it extrapolates).
+fn draw_curves(overlay: &mut Overlay, plan: &Plan, x_max: f64, y_max: f64) {
     // No data: shaded first, under everything else.
     if let (Some(_), Some((a, b))) = (plan.fit, plan.data) {
         for (l, r) in [(0.0, a.min(x_max)), (b.max(0.0), x_max)] {
@@ -596,13 +663,20 @@ fn draw<'a>(
             overlay.line(&line(f.params, a, b), RED, 2.0, None);
         }
     }
+}
 
-    // Error bars (±1 sd) where a point has one, under the markers.
+/// The points: error bars (±1 sd) where a point has one, under the markers.
+fn draw_points<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'_, DB>,
+    set: &EchelonSet,
+    series: &[Series],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     for r in &set.records {
         let (w, st) = (r.omega.to_degrees(), r.s_over_t);
         let c = mode_colour(r.mode).mix(0.6);
         error_bars(
-            &mut chart,
+            chart,
             (w, st),
             r.omega_sd.map(f64::to_degrees),
             r.s_over_t_sd,
@@ -610,24 +684,30 @@ fn draw<'a>(
             c.stroke_width(1),
         )?;
     }
-    for s in &series {
+    for s in series {
         for r in &s.records {
             let at = chart.backend_coord(&(r.omega.to_degrees(), r.s_over_t));
-            draw_marker(&root, at, s.shape, 5.0, mode_colour(r.mode), true)?;
+            draw_marker(root, at, s.shape, 5.0, mode_colour(r.mode), true)?;
         }
     }
+    Ok(())
+}
 
-    // The legend blocks, then the notes.
+/// The legend blocks, then the notes.
+fn draw_legend<DB: DrawingBackend>(
+    below: &DrawingArea<DB, Shift>,
+    blocks: &LegendBlocks,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let font = ("sans-serif", LEGEND_SIZE).into_font();
     let header = ("sans-serif", LEGEND_SIZE)
         .into_font()
         .style(FontStyle::Bold);
     let mut y = 8;
-    let used = legend(&below, &curves, (LEGEND_X, y), 420, 2, LEGEND_SIZE)?;
+    let used = legend(below, &blocks.curves, (LEGEND_X, y), 420, 2, LEGEND_SIZE)?;
     y = used.y1 as i32 + 6;
-    if !points.is_empty() {
+    if !blocks.points.is_empty() {
         below.draw(&Text::new(
-            if any_sd {
+            if blocks.any_sd {
                 "points: marker by series (bars ±1 sd where a point has one)"
             } else {
                 "points: marker by series"
@@ -636,26 +716,25 @@ fn draw<'a>(
             header.clone(),
         ))?;
         y += HEADER_H;
-        let used = legend(&below, &points, (LEGEND_X, y), 420, 2, LEGEND_SIZE)?;
+        let used = legend(below, &blocks.points, (LEGEND_X, y), 420, 2, LEGEND_SIZE)?;
         y = used.y1 as i32 + 6;
     }
-    if !modes.is_empty() {
+    if !blocks.modes.is_empty() {
         below.draw(&Text::new(
             "marker colour: loading mode",
             (LEGEND_X, y + 4),
             header,
         ))?;
         y += HEADER_H;
-        let used = legend(&below, &modes, (LEGEND_X, y), 270, 3, LEGEND_SIZE)?;
+        let used = legend(below, &blocks.modes, (LEGEND_X, y), 270, 3, LEGEND_SIZE)?;
         y = used.y1 as i32 + 6;
     }
     let grey = font.color(&RGBColor(70, 70, 70));
-    for n in note_lines {
-        below.draw(&Text::new(n, (LEGEND_X, y), grey.clone()))?;
+    for n in &blocks.notes {
+        below.draw(&Text::new(n.clone(), (LEGEND_X, y), grey.clone()))?;
         y += NOTE_H;
     }
-    root.present()?;
-    Ok(overlay)
+    Ok(())
 }
 
 /// An angle for the legend: one decimal, none when whole.

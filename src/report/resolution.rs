@@ -2,6 +2,8 @@
 //! diameters across T), for the first generation and the longer set, each a mean over
 //! realizations with its sd.
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::PlotError;
@@ -47,6 +49,17 @@ fn series(means: &[DemRun], base: &str, omega: bool) -> Vec<Pt> {
     v
 }
 
+/// One colour per configuration (in the order of their ids, repeating).
+const PALETTE: [RGBColor; 4] = [
+    RGBColor(0, 0, 0),
+    RGBColor(0, 110, 200),
+    RGBColor(200, 90, 0),
+    RGBColor(0, 140, 70),
+];
+
+/// A panel's chart: the resolution across, ω [deg] or S/T up.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 fn draw<'a>(
     buf: &'a mut String,
     means: &[DemRun],
@@ -66,117 +79,143 @@ fn draw<'a>(
     bases.dedup();
     bases.sort();
     bases.dedup();
-    let palette = [
-        RGBColor(0, 0, 0),
-        RGBColor(0, 110, 200),
-        RGBColor(200, 90, 0),
-        RGBColor(0, 140, 70),
-    ];
     let d_max = means
         .iter()
         .map(|m| m.diameters_across_t)
         .fold(10.0f64, f64::max);
     for (k, panel) in panels.iter().enumerate() {
-        let omega = k == 0;
-        let all: Vec<Pt> = bases.iter().flat_map(|b| series(means, b, omega)).collect();
-        let y_hi = all
-            .iter()
-            .map(|p| p.1 + p.2.unwrap_or(0.0))
-            .fold(if omega { 50.0 } else { 4.0 }, f64::max);
-        let y_hi = if omega {
-            (y_hi / 10.0).ceil() * 10.0
-        } else {
-            y_hi.ceil()
-        };
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                if omega {
-                    "(a) twist angle ω"
-                } else {
-                    "(b) spacing over thickness S/T"
-                },
-                ("sans-serif", 14),
-            )
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(52)
-            .build_cartesian_2d(5f64..(d_max + 5.0), 0f64..y_hi)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .disable_y_mesh()
-            .x_desc("mean particle diameters across T")
-            .y_desc(if omega {
-                "twist angle ω [°]"
+        draw_panel(panel, means, &bases, k == 0, d_max)?;
+    }
+    draw_legend(&legend, means, &bases)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Panel (a), ω (`omega`), or (b), S/T: per configuration its first generation and its longer
+/// set against the resolution, up to `d_max` diameters across T.
+fn draw_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, Shift>,
+    means: &[DemRun],
+    bases: &[&str],
+    omega: bool,
+    d_max: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let all: Vec<Pt> = bases.iter().flat_map(|b| series(means, b, omega)).collect();
+    let y_hi = all
+        .iter()
+        .map(|p| p.1 + p.2.unwrap_or(0.0))
+        .fold(if omega { 50.0 } else { 4.0 }, f64::max);
+    let y_hi = if omega {
+        (y_hi / 10.0).ceil() * 10.0
+    } else {
+        y_hi.ceil()
+    };
+    let mut chart = ChartBuilder::on(panel)
+        .caption(
+            if omega {
+                "(a) twist angle ω"
             } else {
-                "S/T, spacing over thickness"
-            })
-            .axis_desc_style(("sans-serif", 14))
-            .label_style(("sans-serif", 12))
-            .x_label_formatter(&|v| fmt_tick(*v))
-            .y_label_formatter(&|v| fmt_tick(*v))
-            .draw()?;
-        for (bi, b) in bases.iter().enumerate() {
-            let c = palette[bi % palette.len()];
-            for longer in [false, true] {
-                let mut pts: Vec<Pt> = series(means, b, omega)
-                    .into_iter()
-                    .filter(|p| p.3 == longer)
-                    .collect();
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                // the longer set sits slightly right of the first generation
-                let dx = if longer { 0.4 } else { -0.4 };
-                let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0 + dx, p.1)).collect();
-                let style = if longer {
-                    c.stroke_width(2)
-                } else {
-                    c.mix(0.7).stroke_width(1)
-                };
-                chart.draw_series(LineSeries::new(line, style))?;
-                for p in &pts {
-                    super::svg::error_bars(
-                        &mut chart,
-                        (p.0 + dx, p.1),
-                        None,
-                        p.2,
-                        0.0,
-                        c.stroke_width(1),
-                    )?;
-                    let at = (p.0 + dx, p.1);
-                    match (longer, p.4) {
-                        (true, true) => {
-                            chart.draw_series(std::iter::once(TriangleMarker::new(
-                                at,
-                                6,
-                                c.filled(),
-                            )))?;
-                        }
-                        (true, false) => {
-                            // plotters fills every TriangleMarker: a hollow one is its outline
-                            let outline = vec![(0, -6), (5, 3), (-5, 3), (0, -6)];
-                            chart.draw_series(std::iter::once(
-                                EmptyElement::at(at) + PathElement::new(outline, c.stroke_width(2)),
-                            ))?;
-                        }
-                        (false, true) => {
-                            chart.draw_series(std::iter::once(Circle::new(at, 4, c.filled())))?;
-                        }
-                        (false, false) => {
-                            chart.draw_series(std::iter::once(
-                                EmptyElement::at(at)
-                                    + Circle::new((0, 0), 4, WHITE.filled())
-                                    + Circle::new((0, 0), 4, c.stroke_width(2)),
-                            ))?;
-                        }
-                    }
-                }
+                "(b) spacing over thickness S/T"
+            },
+            ("sans-serif", 14),
+        )
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(52)
+        .build_cartesian_2d(5f64..(d_max + 5.0), 0f64..y_hi)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .x_desc("mean particle diameters across T")
+        .y_desc(if omega {
+            "twist angle ω [°]"
+        } else {
+            "S/T, spacing over thickness"
+        })
+        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 12))
+        .x_label_formatter(&|v| fmt_tick(*v))
+        .y_label_formatter(&|v| fmt_tick(*v))
+        .draw()?;
+    for (bi, b) in bases.iter().enumerate() {
+        let c = PALETTE[bi % PALETTE.len()];
+        for longer in [false, true] {
+            let mut pts: Vec<Pt> = series(means, b, omega)
+                .into_iter()
+                .filter(|p| p.3 == longer)
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // the longer set sits slightly right of the first generation
+            let dx = if longer { 0.4 } else { -0.4 };
+            let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0 + dx, p.1)).collect();
+            let style = if longer {
+                c.stroke_width(2)
+            } else {
+                c.mix(0.7).stroke_width(1)
+            };
+            chart.draw_series(LineSeries::new(line, style))?;
+            for p in &pts {
+                super::svg::error_bars(
+                    &mut chart,
+                    (p.0 + dx, p.1),
+                    None,
+                    p.2,
+                    0.0,
+                    c.stroke_width(1),
+                )?;
+                draw_point(&mut chart, (p.0 + dx, p.1), c, longer, p.4)?;
             }
         }
     }
+    Ok(())
+}
+
+/// One point's marker: the longer set a triangle, the first generation a dot; hollow when
+/// unstable.
+fn draw_point<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    at: (f64, f64),
+    c: RGBColor,
+    longer: bool,
+    stable: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    match (longer, stable) {
+        (true, true) => {
+            chart.draw_series(std::iter::once(TriangleMarker::new(at, 6, c.filled())))?;
+        }
+        (true, false) => {
+            // plotters fills every TriangleMarker: a hollow one is its outline
+            let outline = vec![(0, -6), (5, 3), (-5, 3), (0, -6)];
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(at) + PathElement::new(outline, c.stroke_width(2)),
+            ))?;
+        }
+        (false, true) => {
+            chart.draw_series(std::iter::once(Circle::new(at, 4, c.filled())))?;
+        }
+        (false, false) => {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(at)
+                    + Circle::new((0, 0), 4, WHITE.filled())
+                    + Circle::new((0, 0), 4, c.stroke_width(2)),
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+/// The legend right of the panels: the configurations' colours, the two sets' samples, hollow
+/// (when a mean is unstable) and what the bars are.
+fn draw_legend<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    means: &[DemRun],
+    bases: &[&str],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let lf = ("sans-serif", 13).into_font();
     let mut y = 30;
     for (bi, b) in bases.iter().enumerate() {
-        let c = palette[bi % palette.len()];
+        let c = PALETTE[bi % PALETTE.len()];
         legend.draw(&Rectangle::new([(6, y - 5), (22, y + 5)], c.filled()))?;
         legend.draw(&Text::new(b.to_string(), (28, y - 7), lf.clone()))?;
         y += 24;
@@ -212,7 +251,6 @@ fn draw<'a>(
         legend.draw(&Text::new(line, (6, y), lf.clone()))?;
         y += 16;
     }
-    root.present()?;
     Ok(())
 }
 

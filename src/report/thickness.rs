@@ -10,6 +10,8 @@
 //!   body, on a log thickness axis.
 
 use anyhow::{Context, Result};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde::Serialize;
@@ -532,6 +534,180 @@ fn axis(results: &[SystemResult]) -> Axis {
     }
 }
 
+/// The figure's width and its columns [px].
+const WIDTH: u32 = 1100;
+/// Width of the label column left of the plot [px].
+const LEFT: u32 = 340;
+const RIGHT_MARGIN: u32 = 30;
+/// Width a system's name and its sources may take [px].
+const NAME_W: f64 = 332.0 - 26.0 - 8.0;
+/// Font of the systems' names and the tick labels [px].
+const LABEL_FONT: f64 = 13.0 / 1.24;
+/// Height of one system's slot [px].
+const ROW_PX: f64 = 34.0;
+
+/// The plot's chart: x is log10 of the thickness in km, y the slots (0 at the top, down to
+/// −height).
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Finite and positive: a value the log axis can draw.
+fn drawable(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+/// \[m\] → \[km\].
+fn km(v: f64) -> f64 {
+    v / 1000.0
+}
+
+/// The thickness axis as drawn: its ends [km].
+#[derive(Clone, Copy)]
+struct Scale {
+    lo: f64,
+    hi: f64,
+}
+
+impl Scale {
+    /// Whether `v` [km] lies beyond the axis's ends (and is cut there).
+    fn beyond(&self, v: f64) -> bool {
+        v < self.lo * (1.0 - 1e-9) || v > self.hi * (1.0 + 1e-9)
+    }
+
+    /// The chart's x of `v` [km], held at the axis's ends.
+    fn x(&self, v: f64) -> f64 {
+        v.clamp(self.lo, self.hi).log10()
+    }
+}
+
+/// The chart's caption: the law, and whether a system's fit is at the edge.
+fn caption(results: &[SystemResult]) -> String {
+    let law = results.first().map(|r| r.law.as_str()).unwrap_or("paper");
+    let edge = results
+        .iter()
+        .any(|r| r.warnings.iter().any(|w| w.contains("at the edge")));
+    format!(
+        "Thickness T = S / f(ω), law: {law}{}",
+        if edge {
+            " — AT THE EDGE (a step): read the band"
+        } else {
+            ""
+        }
+    )
+}
+
+/// What the plot draws, for the legend.
+struct Drawn {
+    /// A range under 3 px wide (a diamond).
+    single: bool,
+    /// A paper's printed range.
+    paper: bool,
+    /// An independent estimate wider than 3 px.
+    est_range: bool,
+    /// A value beyond the axis (cut at its edge).
+    cut: bool,
+    /// A printed range interval mode does not reproduce (red `*`).
+    flagged: bool,
+    /// A warning about the law (purple `!`).
+    warned: bool,
+}
+
+impl Drawn {
+    /// What `results` draw on `scale`, at `px_per_decade` [px].
+    fn of(results: &[SystemResult], scale: Scale, px_per_decade: f64) -> Self {
+        let narrow = |a: f64, b: f64| ((b / a).log10().abs() * px_per_decade) < 3.0;
+        let mut d = Drawn {
+            single: false,
+            paper: false,
+            est_range: false,
+            cut: false,
+            flagged: results
+                .iter()
+                .any(|r| r.reproduction.as_ref().is_some_and(|x| !x.reproduced())),
+            warned: results.iter().any(|r| !r.warnings.is_empty()),
+        };
+        for r in results {
+            let iv = (km(r.interval.lo_m), km(r.interval.hi_m));
+            d.single |= drawable(iv.0) && drawable(iv.1) && narrow(iv.0, iv.1);
+            if let Some(p) = &r.system.paper {
+                d.paper = true;
+                d.single |= drawable(p.lo_m) && drawable(p.hi_m) && narrow(km(p.lo_m), km(p.hi_m));
+            }
+            for e in &r.system.estimates {
+                if drawable(e.lo_m) && drawable(e.hi_m) {
+                    if narrow(km(e.lo_m), km(e.hi_m)) {
+                        d.single = true;
+                    } else {
+                        d.est_range = true;
+                    }
+                }
+            }
+            d.cut |= values_km(r)
+                .into_iter()
+                .filter(|v| drawable(*v))
+                .any(|v| scale.beyond(v));
+        }
+        d
+    }
+
+    /// The legend's entries: the marks drawn.
+    fn entries(&self, any: bool) -> Vec<Entry> {
+        let line = |colour: RGBColor, width: u32, text: &str| {
+            Entry::new(
+                Key::Line {
+                    colour,
+                    width,
+                    dashed: false,
+                },
+                text,
+            )
+        };
+        let mut entries = Vec::new();
+        if any {
+            entries.push(line(
+                BAND,
+                7,
+                "ours: 68 % band (thick), 95 % (thin), median (ring)",
+            ));
+            entries.push(line(INTERVAL, 3, "ours: interval (the paper's arithmetic)"));
+        }
+        if self.paper {
+            entries.push(line(PAPER, 3, "the paper's printed range"));
+        }
+        if self.est_range {
+            entries.push(line(
+                ESTIMATE,
+                3,
+                "independent estimate (sources under each name)",
+            ));
+        }
+        if self.single {
+            entries.push(Entry::new(
+                Key::Diamond(RGBColor(110, 110, 110)),
+                "a single value (under 3 px wide), in its colour",
+            ));
+        }
+        if self.cut {
+            entries.push(Entry::new(
+                Key::None,
+                "▸ a range cut at the axis's edge (see the note)",
+            ));
+        }
+        if self.flagged {
+            entries.push(Entry::new(
+                Key::None,
+                "* (red) printed range not reproduced",
+            ));
+        }
+        if self.warned {
+            entries.push(Entry::new(
+                Key::None,
+                "! (purple) law warning (see thickness.csv)",
+            ));
+        }
+        entries
+    }
+}
+
 /// `reports/thickness_bands.svg` and its warnings: for each system, our 95 % band (thin blue),
 /// 68 % band (thick blue) and median (ring), our interval (black), the paper's printed range
 /// (orange) and the independent estimates (green), grouped by body, on a log axis of thickness
@@ -541,151 +717,38 @@ fn axis(results: &[SystemResult]) -> Axis {
 /// is drawn. An axis wider than [`MAX_DECADES`] is bounded, the values beyond it cut at its
 /// edge, and a warning says so (in the figure too).
 pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<Figure> {
-    let caption = |results: &[SystemResult]| {
-        let law = results.first().map(|r| r.law.as_str()).unwrap_or("paper");
-        let edge = results
-            .iter()
-            .any(|r| r.warnings.iter().any(|w| w.contains("at the edge")));
-        format!(
-            "Thickness T = S / f(ω), law: {law}{}",
-            if edge {
-                " — AT THE EDGE (a step): read the band"
-            } else {
-                ""
-            }
-        )
-    };
     let lay = layout(results);
     let Axis {
         lo: x_lo,
         hi: x_hi,
         warnings,
     } = axis(results);
+    let scale = Scale { lo: x_lo, hi: x_hi };
     let (l_lo, l_hi) = (x_lo.log10(), x_hi.log10());
+    let plot_w = (WIDTH - LEFT - RIGHT_MARGIN) as f64;
 
-    let width = 1100u32;
-    let left = 340u32;
-    let right_margin = 30u32;
-    let plot_w = (width - left - right_margin) as f64;
-    let label_font = 13.0 / 1.24;
-    let name_w = 332.0 - 26.0 - 8.0;
-
-    // What is drawn, for the legend.
     let px_per_decade = plot_w / (l_hi - l_lo);
-    let narrow = |a: f64, b: f64| ((b / a).log10().abs() * px_per_decade) < 3.0;
-    let km = |v: f64| v / 1000.0;
-    let ok = |v: f64| v.is_finite() && v > 0.0;
-    let mut single = false;
-    let mut paper = false;
-    let mut est_range = false;
-    let mut cut = false;
-    let beyond = |v: f64| v < x_lo * (1.0 - 1e-9) || v > x_hi * (1.0 + 1e-9);
-    for r in results {
-        let iv = (km(r.interval.lo_m), km(r.interval.hi_m));
-        single |= ok(iv.0) && ok(iv.1) && narrow(iv.0, iv.1);
-        if let Some(p) = &r.system.paper {
-            paper = true;
-            single |= ok(p.lo_m) && ok(p.hi_m) && narrow(km(p.lo_m), km(p.hi_m));
-        }
-        for e in &r.system.estimates {
-            if ok(e.lo_m) && ok(e.hi_m) {
-                if narrow(km(e.lo_m), km(e.hi_m)) {
-                    single = true;
-                } else {
-                    est_range = true;
-                }
-            }
-        }
-        cut |= values_km(r).into_iter().filter(|v| ok(*v)).any(beyond);
-    }
-    let flagged_any = results
-        .iter()
-        .any(|r| r.reproduction.as_ref().is_some_and(|x| !x.reproduced()));
-    let warned_any = results.iter().any(|r| !r.warnings.is_empty());
-    let mut entries = Vec::new();
-    if !results.is_empty() {
-        entries.push(Entry::new(
-            Key::Line {
-                colour: BAND,
-                width: 7,
-                dashed: false,
-            },
-            "ours: 68 % band (thick), 95 % (thin), median (ring)",
-        ));
-        entries.push(Entry::new(
-            Key::Line {
-                colour: INTERVAL,
-                width: 3,
-                dashed: false,
-            },
-            "ours: interval (the paper's arithmetic)",
-        ));
-    }
-    if paper {
-        entries.push(Entry::new(
-            Key::Line {
-                colour: PAPER,
-                width: 3,
-                dashed: false,
-            },
-            "the paper's printed range",
-        ));
-    }
-    if est_range {
-        entries.push(Entry::new(
-            Key::Line {
-                colour: ESTIMATE,
-                width: 3,
-                dashed: false,
-            },
-            "independent estimate (sources under each name)",
-        ));
-    }
-    if single {
-        entries.push(Entry::new(
-            Key::Diamond(RGBColor(110, 110, 110)),
-            "a single value (under 3 px wide), in its colour",
-        ));
-    }
-    if cut {
-        entries.push(Entry::new(
-            Key::None,
-            "▸ a range cut at the axis's edge (see the note)",
-        ));
-    }
-    if flagged_any {
-        entries.push(Entry::new(
-            Key::None,
-            "* (red) printed range not reproduced",
-        ));
-    }
-    if warned_any {
-        entries.push(Entry::new(
-            Key::None,
-            "! (purple) law warning (see thickness.csv)",
-        ));
-    }
+    let entries = Drawn::of(results, scale, px_per_decade).entries(!results.is_empty());
     let notes: Vec<String> = warnings
         .iter()
-        .flat_map(|w| wrap(w, width as f64 - 80.0, 12.0 / 1.24))
+        .flat_map(|w| wrap(w, WIDTH as f64 - 80.0, 12.0 / 1.24))
         .collect();
     let legend_h = 12 + 21 * entries.len().div_ceil(2) as u32 + 16 * notes.len() as u32 + 8;
 
-    let row_px = 34.0;
-    let chart_h = (lay.height * row_px + 114.0).round() as u32;
+    let chart_h = (lay.height * ROW_PX + 114.0).round() as u32;
     let height = chart_h + legend_h;
     let mut svg = String::new();
     {
-        let whole = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let whole = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
         whole.fill(&WHITE)?;
         let (root, legend_area) = whole.split_vertically(chart_h);
         // x is log10 of the thickness in km: plotters sees a linear axis, the ticks are ours.
         let mut chart = ChartBuilder::on(&root)
             .caption(caption(results), ("sans-serif", 17))
             .margin_top(10)
-            .margin_right(right_margin)
+            .margin_right(RIGHT_MARGIN)
             .x_label_area_size(60)
-            .y_label_area_size(left)
+            .y_label_area_size(LEFT)
             .build_cartesian_2d(l_lo..l_hi, -lay.height..0.0)?;
         chart
             .configure_mesh()
@@ -696,171 +759,10 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<Figure> {
             .x_desc("thickness T [km] (log scale)")
             .axis_desc_style(("sans-serif", 14))
             .draw()?;
-        let lx = |v: f64| v.clamp(x_lo, x_hi).log10();
-        // Gridlines and labelled ticks, at most one label per 2.2 label widths.
-        let widest = [x_lo, x_hi]
-            .iter()
-            .map(|v| text_width_px(&fmt_tick(*v), label_font))
-            .fold(0.0, f64::max);
-        let ticks = log_ticks(
-            x_lo,
-            x_hi,
-            tick_budget(plot_w, widest, 1.2 * widest).min(14),
-        );
-        let (_, y_top) = chart.backend_coord(&(l_lo, 0.0));
-        let (_, y_axis) = chart.backend_coord(&(l_lo, -lay.height));
-        for g in &ticks.grid {
-            let labelled = ticks.labelled.iter().any(|l| (l - g).abs() <= 1e-9 * g);
-            let (px, _) = chart.backend_coord(&(g.log10(), 0.0));
-            let c = if labelled {
-                RGBColor(205, 205, 205)
-            } else {
-                RGBColor(238, 238, 238)
-            };
-            root.draw(&PathElement::new(vec![(px, y_top), (px, y_axis)], c))?;
-        }
-        for l in &ticks.labelled {
-            let (px, _) = chart.backend_coord(&(l.log10(), 0.0));
-            root.draw(&PathElement::new(
-                vec![(px, y_axis), (px, y_axis + 5)],
-                BLACK.stroke_width(1),
-            ))?;
-            root.draw(&Text::new(
-                fmt_tick(*l),
-                (px, y_axis + 8),
-                ("sans-serif", 13)
-                    .into_font()
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Center, VPos::Top)),
-            ))?;
-        }
-
-        let label_font_desc = ("sans-serif", 13).into_font();
-        let header_font = ("sans-serif", 15).into_font().style(FontStyle::Bold);
-        for (body, y) in &lay.headers {
-            let (_, py) = chart.backend_coord(&(l_lo, -y));
-            root.draw(&Text::new(
-                body.display_name(),
-                (12, py - 8),
-                header_font.clone(),
-            ))?;
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(l_lo, -y - 0.35), (l_hi, -y - 0.35)],
-                RGBColor(190, 190, 190),
-            )))?;
-        }
-        // A range drawn as a line of width `w`; one under 3 px wide (a single value) is a
-        // diamond of its colour; an end beyond the axis is cut at its edge with an arrowhead.
-        macro_rules! range {
-            ($lo:expr, $hi:expr, $y:expr, $c:expr, $w:expr) => {{
-                let (lo, hi): (f64, f64) = ($lo, $hi);
-                if ok(lo) && ok(hi) {
-                    let (lo, hi) = (lo.min(hi), lo.max(hi));
-                    let a = chart.backend_coord(&(lx(lo), $y));
-                    let b = chart.backend_coord(&(lx(hi), $y));
-                    if (b.0 - a.0).abs() < 3 && !beyond(lo) && !beyond(hi) {
-                        let m = (a.0 + b.0) / 2;
-                        root.draw(&Polygon::new(
-                            vec![(m, a.1 - 5), (m + 5, a.1), (m, a.1 + 5), (m - 5, a.1)],
-                            $c.filled(),
-                        ))?;
-                    } else {
-                        root.draw(&PathElement::new(vec![a, b], $c.stroke_width($w)))?;
-                    }
-                    for (v, at, dir) in [(lo, a, -1), (hi, b, 1)] {
-                        if beyond(v) {
-                            root.draw(&Polygon::new(
-                                vec![(at.0 + 7 * dir, at.1), (at.0, at.1 - 5), (at.0, at.1 + 5)],
-                                $c.filled(),
-                            ))?;
-                        }
-                    }
-                }
-            }};
-        }
-        let small_grey = ("sans-serif", 11).into_font().color(&RGBColor(90, 90, 90));
+        draw_log_ticks(&root, &chart, scale, plot_w, lay.height)?;
+        draw_body_headers(&root, &mut chart, &lay, scale)?;
         for (r, &y) in results.iter().zip(&lay.rows) {
-            let s = &r.system;
-            let flagged = r.reproduction.as_ref().is_some_and(|x| !x.reproduced());
-            let (_, py) = chart.backend_coord(&(l_lo, -y));
-            let label = ellipsize(&s.name, name_w, label_font);
-            let sources: Vec<String> = s
-                .estimates
-                .iter()
-                .map(|e| short_source(&e.source))
-                .collect();
-            let ly = if sources.is_empty() { py - 7 } else { py - 13 };
-            root.draw(&Text::new(label, (26, ly), label_font_desc.clone()))?;
-            if !sources.is_empty() {
-                // The estimates' sources, in the order of their green bars (top to bottom).
-                // Whole sources only, as many as fit in the label column.
-                let mut text = String::from("estimates:");
-                for (k, src) in sources.iter().enumerate() {
-                    let sep = if k == 0 { " " } else { "; " };
-                    let next = format!("{text}{sep}{src}");
-                    if k > 0 && text_width_px(&format!("{next} …"), 11.0 / 1.24) > name_w {
-                        text.push_str(" …");
-                        break;
-                    }
-                    text = next;
-                }
-                root.draw(&Text::new(
-                    ellipsize(&text, name_w, 11.0 / 1.24),
-                    (26, py + 3),
-                    small_grey.clone(),
-                ))?;
-            }
-            if flagged {
-                root.draw(&Text::new(
-                    "*",
-                    (332, py - 9),
-                    ("sans-serif", 18).into_font().color(&FLAG),
-                ))?;
-            }
-            if !r.warnings.is_empty() {
-                root.draw(&Text::new(
-                    "!",
-                    (14, py - 9),
-                    ("sans-serif", 18)
-                        .into_font()
-                        .style(FontStyle::Bold)
-                        .color(&WARN),
-                ))?;
-            }
-            // Our band: 95 % thin, 68 % thick, median ring.
-            let q = r.band.quantiles;
-            let yb = -y + 0.28;
-            range!(km(q.p2_5), km(q.p97_5), yb, BAND, 2);
-            range!(km(q.p16), km(q.p84), yb, BAND, 7);
-            if ok(q.p50) && !beyond(km(q.p50)) {
-                chart.draw_series(std::iter::once(Circle::new(
-                    (lx(km(q.p50)), yb),
-                    4,
-                    WHITE.filled(),
-                )))?;
-                chart.draw_series(std::iter::once(Circle::new(
-                    (lx(km(q.p50)), yb),
-                    4,
-                    BAND.stroke_width(2),
-                )))?;
-            }
-            // Our interval.
-            range!(
-                km(r.interval.lo_m),
-                km(r.interval.hi_m),
-                -y + 0.08,
-                INTERVAL,
-                3
-            );
-            // The paper's range.
-            if let Some(p) = &s.paper {
-                range!(km(p.lo_m), km(p.hi_m), -y - 0.12, PAPER, 3);
-            }
-            // Independent estimates.
-            for (j, e) in s.estimates.iter().enumerate() {
-                let ye = -y - 0.3 - 0.09 * j as f64;
-                range!(km(e.lo_m), km(e.hi_m), ye, ESTIMATE, 3);
-            }
+            draw_system(&root, &mut chart, r, y, scale)?;
         }
 
         // Legend, below the axis, with the marks the plot draws; then the warnings.
@@ -876,6 +778,234 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<Figure> {
         whole.present()?;
     }
     Ok(Figure { svg, warnings })
+}
+
+/// Gridlines and labelled ticks of the log axis, at most one label per 2.2 label widths, down
+/// to the axis at the bottom of `height` slots.
+fn draw_log_ticks<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart<'_, DB>,
+    scale: Scale,
+    plot_w: f64,
+    height: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (x_lo, x_hi) = (scale.lo, scale.hi);
+    let l_lo = x_lo.log10();
+    let widest = [x_lo, x_hi]
+        .iter()
+        .map(|v| text_width_px(&fmt_tick(*v), LABEL_FONT))
+        .fold(0.0, f64::max);
+    let ticks = log_ticks(
+        x_lo,
+        x_hi,
+        tick_budget(plot_w, widest, 1.2 * widest).min(14),
+    );
+    let (_, y_top) = chart.backend_coord(&(l_lo, 0.0));
+    let (_, y_axis) = chart.backend_coord(&(l_lo, -height));
+    for g in &ticks.grid {
+        let labelled = ticks.labelled.iter().any(|l| (l - g).abs() <= 1e-9 * g);
+        let (px, _) = chart.backend_coord(&(g.log10(), 0.0));
+        let c = if labelled {
+            RGBColor(205, 205, 205)
+        } else {
+            RGBColor(238, 238, 238)
+        };
+        root.draw(&PathElement::new(vec![(px, y_top), (px, y_axis)], c))?;
+    }
+    for l in &ticks.labelled {
+        let (px, _) = chart.backend_coord(&(l.log10(), 0.0));
+        root.draw(&PathElement::new(
+            vec![(px, y_axis), (px, y_axis + 5)],
+            BLACK.stroke_width(1),
+        ))?;
+        root.draw(&Text::new(
+            fmt_tick(*l),
+            (px, y_axis + 8),
+            ("sans-serif", 13)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Top)),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Each body's name above its systems, and a rule under it.
+fn draw_body_headers<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'_, DB>,
+    lay: &Layout,
+    scale: Scale,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (l_lo, l_hi) = (scale.lo.log10(), scale.hi.log10());
+    let header_font = ("sans-serif", 15).into_font().style(FontStyle::Bold);
+    for (body, y) in &lay.headers {
+        let (_, py) = chart.backend_coord(&(l_lo, -y));
+        root.draw(&Text::new(
+            body.display_name(),
+            (12, py - 8),
+            header_font.clone(),
+        ))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(l_lo, -y - 0.35), (l_hi, -y - 0.35)],
+            RGBColor(190, 190, 190),
+        )))?;
+    }
+    Ok(())
+}
+
+/// One system in its slot at `y`: its label column, then our band, our interval, the paper's
+/// range and the independent estimates.
+fn draw_system<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'_, DB>,
+    r: &SystemResult,
+    y: f64,
+    scale: Scale,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let s = &r.system;
+    let (_, py) = chart.backend_coord(&(scale.lo.log10(), -y));
+    draw_system_label(root, r, py)?;
+    // Our band: 95 % thin, 68 % thick, median ring.
+    let q = r.band.quantiles;
+    let yb = -y + 0.28;
+    draw_range(root, chart, scale, (km(q.p2_5), km(q.p97_5)), yb, BAND, 2)?;
+    draw_range(root, chart, scale, (km(q.p16), km(q.p84)), yb, BAND, 7)?;
+    if drawable(q.p50) && !scale.beyond(km(q.p50)) {
+        chart.draw_series(std::iter::once(Circle::new(
+            (scale.x(km(q.p50)), yb),
+            4,
+            WHITE.filled(),
+        )))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (scale.x(km(q.p50)), yb),
+            4,
+            BAND.stroke_width(2),
+        )))?;
+    }
+    // Our interval.
+    let iv = (km(r.interval.lo_m), km(r.interval.hi_m));
+    draw_range(root, chart, scale, iv, -y + 0.08, INTERVAL, 3)?;
+    // The paper's range.
+    if let Some(p) = &s.paper {
+        draw_range(
+            root,
+            chart,
+            scale,
+            (km(p.lo_m), km(p.hi_m)),
+            -y - 0.12,
+            PAPER,
+            3,
+        )?;
+    }
+    // Independent estimates.
+    for (j, e) in s.estimates.iter().enumerate() {
+        let ye = -y - 0.3 - 0.09 * j as f64;
+        draw_range(
+            root,
+            chart,
+            scale,
+            (km(e.lo_m), km(e.hi_m)),
+            ye,
+            ESTIMATE,
+            3,
+        )?;
+    }
+    Ok(())
+}
+
+/// A system's label column at the pixel row `py`: its name, the sources of its estimates, a red
+/// `*` when its printed range does not reproduce and a purple `!` when its law has a warning.
+fn draw_system_label<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    r: &SystemResult,
+    py: i32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let s = &r.system;
+    let flagged = r.reproduction.as_ref().is_some_and(|x| !x.reproduced());
+    let label = ellipsize(&s.name, NAME_W, LABEL_FONT);
+    let sources: Vec<String> = s
+        .estimates
+        .iter()
+        .map(|e| short_source(&e.source))
+        .collect();
+    let ly = if sources.is_empty() { py - 7 } else { py - 13 };
+    root.draw(&Text::new(label, (26, ly), ("sans-serif", 13).into_font()))?;
+    if !sources.is_empty() {
+        // The estimates' sources, in the order of their green bars (top to bottom).
+        // Whole sources only, as many as fit in the label column.
+        let mut text = String::from("estimates:");
+        for (k, src) in sources.iter().enumerate() {
+            let sep = if k == 0 { " " } else { "; " };
+            let next = format!("{text}{sep}{src}");
+            if k > 0 && text_width_px(&format!("{next} …"), 11.0 / 1.24) > NAME_W {
+                text.push_str(" …");
+                break;
+            }
+            text = next;
+        }
+        root.draw(&Text::new(
+            ellipsize(&text, NAME_W, 11.0 / 1.24),
+            (26, py + 3),
+            ("sans-serif", 11).into_font().color(&RGBColor(90, 90, 90)),
+        ))?;
+    }
+    if flagged {
+        root.draw(&Text::new(
+            "*",
+            (332, py - 9),
+            ("sans-serif", 18).into_font().color(&FLAG),
+        ))?;
+    }
+    if !r.warnings.is_empty() {
+        root.draw(&Text::new(
+            "!",
+            (14, py - 9),
+            ("sans-serif", 18)
+                .into_font()
+                .style(FontStyle::Bold)
+                .color(&WARN),
+        ))?;
+    }
+    Ok(())
+}
+
+/// A range (lo, hi) [km] at the slot height `y`, drawn as a line of width `w`; one under 3 px
+/// wide (a single value) is a diamond of its colour; an end beyond the axis is cut at its edge
+/// with an arrowhead. Nothing when an end is not drawable.
+fn draw_range<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart<'_, DB>,
+    scale: Scale,
+    (lo, hi): (f64, f64),
+    y: f64,
+    c: RGBColor,
+    w: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    if !(drawable(lo) && drawable(hi)) {
+        return Ok(());
+    }
+    let (lo, hi) = (lo.min(hi), lo.max(hi));
+    let a = chart.backend_coord(&(scale.x(lo), y));
+    let b = chart.backend_coord(&(scale.x(hi), y));
+    if (b.0 - a.0).abs() < 3 && !scale.beyond(lo) && !scale.beyond(hi) {
+        let m = (a.0 + b.0) / 2;
+        root.draw(&Polygon::new(
+            vec![(m, a.1 - 5), (m + 5, a.1), (m, a.1 + 5), (m - 5, a.1)],
+            c.filled(),
+        ))?;
+    } else {
+        root.draw(&PathElement::new(vec![a, b], c.stroke_width(w)))?;
+    }
+    for (v, at, dir) in [(lo, a, -1), (hi, b, 1)] {
+        if scale.beyond(v) {
+            root.draw(&Polygon::new(
+                vec![(at.0 + 7 * dir, at.1), (at.0, at.1 - 5), (at.0, at.1 + 5)],
+                c.filled(),
+            ))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -5,6 +5,8 @@
 //! x is horizontal, y vertical, at equal scale (one pixel is the same length in x and y).
 //! Every crack is one SVG circle: 10⁵ cracks give a file of about 10 MB.
 
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::PlotError;
@@ -266,16 +268,18 @@ struct Row {
 /// Indent of a continued or subordinate line [px].
 const INDENT: i32 = 18;
 
-/// The panel's text rows, each wrapped to the panel's width at word boundaries (continuation
-/// lines indented); a text starting with spaces is indented (SVG would drop the spaces).
-fn panel_rows(view: &TopView, overlay: &Overlay, z_cut: f64) -> Vec<Row> {
-    let mut rows: Vec<Row> = Vec::new();
-    let fs = PANEL_FONT as f64 / 1.24;
-    let mut push = |text: String, red: bool, grey: bool| {
+/// The panel's text rows as they are pushed: each wrapped to the panel's width at word
+/// boundaries (continuation lines indented); a text starting with spaces is indented (SVG would
+/// drop the spaces).
+struct Rows(Vec<Row>);
+
+impl Rows {
+    fn push(&mut self, text: String, red: bool, grey: bool) {
+        let fs = PANEL_FONT as f64 / 1.24;
         let indent = if text.starts_with(' ') { INDENT } else { 0 };
         let text = text.trim_start().to_string();
         if text.is_empty() {
-            rows.push(Row {
+            self.0.push(Row {
                 text,
                 red,
                 grey,
@@ -288,17 +292,27 @@ fn panel_rows(view: &TopView, overlay: &Overlay, z_cut: f64) -> Vec<Row> {
             .into_iter()
             .enumerate()
         {
-            rows.push(Row {
+            self.0.push(Row {
                 text: l,
                 red,
                 grey,
                 indent: indent + if i == 0 { 0 } else { INDENT },
             });
         }
-    };
+    }
+
+    /// A plain (black) row.
+    fn text(&mut self, text: String) {
+        self.push(text, false, false);
+    }
+}
+
+/// The panel's text rows: the stability warning, the slab, then what the overlay measured.
+fn panel_rows(view: &TopView, overlay: &Overlay, z_cut: f64) -> Vec<Row> {
+    let mut rows = Rows(Vec::new());
     let tracked = matches!(overlay, Overlay::Tracked(..));
     if view.stable == Some(false) {
-        push(
+        rows.push(
             if tracked {
                 "UNSTABLE: the first generation of this run failed its stability rule".into()
             } else {
@@ -308,7 +322,7 @@ fn panel_rows(view: &TopView, overlay: &Overlay, z_cut: f64) -> Vec<Row> {
             false,
         );
     }
-    push(
+    rows.push(
         format!(
             "top slab: z ≥ {} m ({} m deep)",
             sig(z_cut),
@@ -317,143 +331,148 @@ fn panel_rows(view: &TopView, overlay: &Overlay, z_cut: f64) -> Vec<Row> {
         false,
         true,
     );
-    push(String::new(), false, false);
-    if let Overlay::Measurement(m) = overlay {
-        let t = m.thickness_m;
-        let count = format!(
-            "{} fractures: {} +, {} −",
-            m.n_fractures, m.n_positive, m.n_negative
-        );
-        push(
-            match m.omega_mean_deg {
-                Some(_) => format!(
-                    "ω = {}° ({count})",
-                    pm_fixed(m.omega_mean_deg, m.omega_sd_deg, 1)
-                ),
-                None => format!("ω: none ({count})"),
-            },
-            false,
-            false,
-        );
-        push(
-            match m.spacing_mean_m {
-                Some(_) => format!(
-                    "S = {} m ({} spacings)",
-                    pm(m.spacing_mean_m, m.spacing_sd_m),
-                    m.n_spacings
-                ),
-                None => "S: no spacing (fewer than two fractures)".to_string(),
-            },
-            false,
-            false,
-        );
-        push(
-            match m.s_over_t_mean {
-                Some(_) => format!(
-                    "S/T = {} (T = {} m)",
-                    pm_fixed(m.s_over_t_mean, m.s_over_t_sd, 2),
-                    sig(t)
-                ),
-                None => format!("S/T: none (T = {} m)", sig(t)),
-            },
-            false,
-            false,
-        );
-        match &m.spectral {
-            None => push(
-                format!(
-                    "{} cracks used, {} clusters, link {} m",
-                    m.n_cracks_used,
-                    m.n_clusters,
-                    opt_sig(m.link_m)
-                ),
-                false,
-                false,
-            ),
-            Some(p) => {
-                push(
-                    format!("{} cracks used (spectral method)", m.n_cracks_used),
-                    false,
-                    false,
-                );
-                push(
-                    format!(
-                        "spectral peak: ω = {:.1}°, S = {} m{}",
-                        p.omega_deg,
-                        sig(p.spacing_m),
-                        if !p.significant {
-                            " (not significant)"
-                        } else if p.on_edge {
-                            " (on the scan's edge)"
-                        } else {
-                            ""
-                        }
-                    ),
-                    false,
-                    false,
-                );
-                push(
-                    format!(
-                        "p = {}: the false-alarm probability of the peak (noise alone this strong)",
-                        probability(p.false_alarm)
-                    ),
-                    false,
-                    false,
-                );
-            }
+    rows.text(String::new());
+    match overlay {
+        Overlay::None => {}
+        Overlay::Measurement(m) => measurement_rows(&mut rows, m),
+        Overlay::Tracked(sets, _) => tracked_rows(&mut rows, sets),
+    }
+    rows.0
+}
+
+/// A measurement's ω, S, S/T and how they were found (DBSCAN's clusters or the spectral peak).
+fn measurement_rows(rows: &mut Rows, m: &Measurement) {
+    let t = m.thickness_m;
+    let count = format!(
+        "{} fractures: {} +, {} −",
+        m.n_fractures, m.n_positive, m.n_negative
+    );
+    rows.text(match m.omega_mean_deg {
+        Some(_) => format!(
+            "ω = {}° ({count})",
+            pm_fixed(m.omega_mean_deg, m.omega_sd_deg, 1)
+        ),
+        None => format!("ω: none ({count})"),
+    });
+    rows.text(match m.spacing_mean_m {
+        Some(_) => format!(
+            "S = {} m ({} spacings)",
+            pm(m.spacing_mean_m, m.spacing_sd_m),
+            m.n_spacings
+        ),
+        None => "S: no spacing (fewer than two fractures)".to_string(),
+    });
+    rows.text(match m.s_over_t_mean {
+        Some(_) => format!(
+            "S/T = {} (T = {} m)",
+            pm_fixed(m.s_over_t_mean, m.s_over_t_sd, 2),
+            sig(t)
+        ),
+        None => format!("S/T: none (T = {} m)", sig(t)),
+    });
+    match &m.spectral {
+        None => rows.text(format!(
+            "{} cracks used, {} clusters, link {} m",
+            m.n_cracks_used,
+            m.n_clusters,
+            opt_sig(m.link_m)
+        )),
+        Some(p) => {
+            rows.text(format!("{} cracks used (spectral method)", m.n_cracks_used));
+            rows.text(format!(
+                "spectral peak: ω = {:.1}°, S = {} m{}",
+                p.omega_deg,
+                sig(p.spacing_m),
+                if !p.significant {
+                    " (not significant)"
+                } else if p.on_edge {
+                    " (on the scan's edge)"
+                } else {
+                    ""
+                }
+            ));
+            rows.text(format!(
+                "p = {}: the false-alarm probability of the peak (noise alone this strong)",
+                probability(p.false_alarm)
+            ));
         }
     }
-    if let Overlay::Tracked(sets, _) = overlay {
-        for (name, st) in [("longer", &sets.longer), ("all", &sets.all)] {
-            push(
-                match st.omega_mean_deg {
-                    Some(_) => format!(
-                        "{name}: {} fractures, ω = {}°",
-                        st.n,
-                        pm_fixed(st.omega_mean_deg, st.omega_sd_deg, 1)
-                    ),
-                    None => format!("{name}: {} fractures, ω: none", st.n),
-                },
-                false,
-                false,
-            );
-            push(
-                format!(
-                    "   S = {} m, S/T = {}",
-                    pm(st.spacing_mean_m, st.spacing_sd_m),
-                    pm_fixed(st.s_over_t_mean, st.s_over_t_sd, 2)
-                ),
-                false,
-                false,
-            );
-        }
-        push(
-            format!("arrested: {} fractures", sets.n_arrested),
-            false,
-            false,
-        );
-        push(
-            format!(
-                "between two successive longer ones: {} fractures on average",
-                opt(sets.between_mean, 1)
+}
+
+/// Both tracked sets' ω, S, S/T, the arrested and between counts, the P-shear links and the
+/// intact fraction.
+fn tracked_rows(rows: &mut Rows, sets: &OffsetSets) {
+    for (name, st) in [("longer", &sets.longer), ("all", &sets.all)] {
+        rows.text(match st.omega_mean_deg {
+            Some(_) => format!(
+                "{name}: {} fractures, ω = {}°",
+                st.n,
+                pm_fixed(st.omega_mean_deg, st.omega_sd_deg, 1)
             ),
-            false,
-            false,
-        );
-        push(format!("P-shear links: {}", sets.n_p_links), false, false);
-        if let Some(f) = sets.intact_fraction {
-            push(
-                format!(
-                    "intact: {:.1} % of the band's T/10 cells{}",
-                    100.0 * f,
-                    if sets.saturated { " (SATURATED)" } else { "" }
-                ),
-                false,
-                false,
-            );
+            None => format!("{name}: {} fractures, ω: none", st.n),
+        });
+        rows.text(format!(
+            "   S = {} m, S/T = {}",
+            pm(st.spacing_mean_m, st.spacing_sd_m),
+            pm_fixed(st.s_over_t_mean, st.s_over_t_sd, 2)
+        ));
+    }
+    rows.text(format!("arrested: {} fractures", sets.n_arrested));
+    rows.text(format!(
+        "between two successive longer ones: {} fractures on average",
+        opt(sets.between_mean, 1)
+    ));
+    rows.text(format!("P-shear links: {}", sets.n_p_links));
+    if let Some(f) = sets.intact_fraction {
+        rows.text(format!(
+            "intact: {:.1} % of the band's T/10 cells{}",
+            100.0 * f,
+            if sets.saturated { " (SATURATED)" } else { "" }
+        ));
+    }
+}
+
+/// The plot's chart: x and y in metres at equal scale.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The sizes of the figure at equal scale [px], and the box's extent [m].
+struct Geometry {
+    /// Box extent in x [m].
+    dx: f64,
+    /// Box extent in y [m].
+    dy: f64,
+    /// Width of the plotting area [px].
+    plot_w: u32,
+    /// Height of the plotting area [px].
+    plot_h: u32,
+    /// The chart (plot, axis labels, margins) left of the panel [px].
+    chart_w: u32,
+    /// The whole figure [px].
+    width: u32,
+}
+
+impl Geometry {
+    fn of(view: &TopView) -> Self {
+        let dx = view.x_max_m - view.x_min_m;
+        let dy = view.y_max_m - view.y_min_m;
+        let scale = (MAX_PLOT_W / dx).min(MAX_PLOT_H / dy);
+        let plot_w = (scale * dx).round().max(1.0) as u32;
+        let plot_h = (scale * dy).round().max(1.0) as u32;
+        let chart_w = plot_w + LEFT + 2 * MARGIN;
+        Geometry {
+            dx,
+            dy,
+            plot_w,
+            plot_h,
+            chart_w,
+            width: chart_w + PANEL_W,
         }
     }
-    rows
+}
+
+/// Whether a crack lies in the view's box.
+fn inside(view: &TopView, c: &CrackEvent) -> bool {
+    c.x_m >= view.x_min_m && c.x_m <= view.x_max_m && c.y_m >= view.y_min_m && c.y_m <= view.y_max_m
 }
 
 fn draw<'a>(
@@ -463,43 +482,70 @@ fn draw<'a>(
     overlay: Overlay,
     title: &str,
 ) -> Result<(), Box<dyn std::error::Error + 'a>> {
-    let m = match overlay {
-        Overlay::Measurement(m) => Some(m),
-        _ => None,
-    };
-    let dx = view.x_max_m - view.x_min_m;
-    let dy = view.y_max_m - view.y_min_m;
-    let scale = (MAX_PLOT_W / dx).min(MAX_PLOT_H / dy);
-    let plot_w = (scale * dx).round().max(1.0) as u32;
-    let plot_h = (scale * dy).round().max(1.0) as u32;
-    let chart_w = plot_w + LEFT + 2 * MARGIN;
-    let width = chart_w + PANEL_W;
-
+    let g = Geometry::of(view);
     let z_cut = view.top_z_m - view.slab_m;
-    let inside = |c: &&CrackEvent| {
-        c.x_m >= view.x_min_m
-            && c.x_m <= view.x_max_m
-            && c.y_m >= view.y_min_m
-            && c.y_m <= view.y_max_m
+    let entries = legend_entries(cracks, view, &overlay, z_cut);
+    let rows = panel_rows(view, &overlay, z_cut);
+
+    // The title, wrapped; the height holds the plot and the panel, whichever is taller.
+    let title_lines = wrap(title, g.width as f64 - 20.0, 20.0 / 1.24);
+    let title_h = 14 + 24 * title_lines.len().max(1) as u32;
+    let panel_h = 14 + 21 * entries.len() as u32 + 30 + PANEL_ROW as u32 * (rows.len() as u32 + 1);
+    let height = (g.plot_h + BOTTOM + 2 * MARGIN + title_h)
+        .max(title_h + panel_h + 10)
+        .max(420);
+    let whole = SVGBackend::with_string(buf, (g.width, height)).into_drawing_area();
+    whole.fill(&WHITE)?;
+    let (head, root) = whole.split_vertically(title_h);
+    draw_title(&head, &title_lines, g.width)?;
+    let (left, panel) = root.split_horizontally(g.chart_w);
+    let mut chart = draw_axes(&left, view, &g)?;
+
+    draw_cracks(&mut chart, cracks, view, z_cut)?;
+    draw_excluded(&mut chart, view)?;
+    // The fault trace (notch), dashed.
+    chart.draw_series(DashedLineSeries::new(
+        [(0.0, view.notch_y_min_m), (0.0, view.notch_y_max_m)],
+        10,
+        6,
+        RGBColor(60, 60, 60).stroke_width(2),
+    ))?;
+    match overlay {
+        Overlay::None => {}
+        Overlay::Measurement(m) => draw_fitted(&mut chart, m)?,
+        Overlay::Tracked(sets, _) => draw_tracked(&mut chart, sets)?,
+    }
+    draw_shear_sense(&mut chart, view, &g)?;
+    let px_per_m = {
+        let (a, _) = chart.backend_coord(&(view.x_min_m, 0.0));
+        let (b, _) = chart.backend_coord(&(view.x_max_m, 0.0));
+        (b - a) as f64 / g.dx
     };
+    draw_panel(&panel, &entries, rows, view, px_per_m)?;
+    whole.present()?;
+    Ok(())
+}
+
+/// The legend: only the marks the plot draws.
+fn legend_entries(
+    cracks: &[CrackEvent],
+    view: &TopView,
+    overlay: &Overlay,
+    z_cut: f64,
+) -> Vec<Entry> {
     let in_slab = |kind: CrackKind| {
         cracks
             .iter()
-            .filter(inside)
+            .filter(|c| inside(view, c))
             .filter(|c| c.z_m >= z_cut && c.kind == kind)
             .count()
     };
     let (n_t, n_s) = (in_slab(CrackKind::Tensile), in_slab(CrackKind::Shear));
     let n_deep = cracks
         .iter()
-        .filter(inside)
+        .filter(|c| inside(view, c))
         .filter(|c| c.z_m < z_cut)
         .count();
-
-    // The legend: only the marks the plot draws.
-    let green = rgb(FRACTURE_RGB);
-    let teal = rgb(UNUSED_RGB);
-    let purple = rgb(LONGER_RGB);
     let mut entries = vec![
         Entry::new(
             Key::Dot {
@@ -536,65 +582,10 @@ fn draw<'a>(
         },
         "fault trace (notch), x = 0",
     ));
-    if let Overlay::Tracked(sets, _) = overlay {
-        let n = |f: &dyn Fn(&crate::dem::measure::track::TrackedFracture) -> bool| {
-            sets.fractures.iter().filter(|x| f(x)).count()
-        };
-        let (n_longer, n_arrested) = (n(&|x| x.longer), n(&|x| !x.longer && x.arrested));
-        let n_other = sets.fractures.len() - n_longer - n_arrested;
-        if n_other > 0 {
-            entries.push(Entry::new(
-                Key::Line {
-                    colour: green,
-                    width: 2,
-                    dashed: false,
-                },
-                format!("fracture ({n_other})"),
-            ));
-        }
-        if n_arrested > 0 {
-            entries.push(Entry::new(
-                Key::Line {
-                    colour: green,
-                    width: 2,
-                    dashed: true,
-                },
-                format!("arrested fracture ({n_arrested})"),
-            ));
-        }
-        if n_longer > 0 {
-            entries.push(Entry::new(
-                Key::Line {
-                    colour: purple,
-                    width: 4,
-                    dashed: false,
-                },
-                format!("longer fracture ({n_longer})"),
-            ));
-        }
-    } else if let Some(m) = m {
-        let n_used = m.kept().filter(|f| f.longer).count();
-        let n_other = m.kept().count() - n_used;
-        if n_used > 0 {
-            entries.push(Entry::new(
-                Key::Line {
-                    colour: green,
-                    width: 4,
-                    dashed: false,
-                },
-                format!("fitted fracture the spacing uses ({n_used})"),
-            ));
-        }
-        if n_other > 0 {
-            entries.push(Entry::new(
-                Key::Line {
-                    colour: teal,
-                    width: 2,
-                    dashed: true,
-                },
-                format!("fitted fracture, not in the spacing ({n_other})"),
-            ));
-        }
+    match overlay {
+        Overlay::None => {}
+        Overlay::Measurement(m) => entries.extend(fitted_entries(m)),
+        Overlay::Tracked(sets, _) => entries.extend(tracked_entries(sets)),
     }
     if view.measured.is_some() {
         entries.push(Entry::new(
@@ -609,19 +600,83 @@ fn draw<'a>(
         Key::None,
         "arrows: motion of the two halves (dextral)",
     ));
-    let rows = panel_rows(view, &overlay, z_cut);
+    entries
+}
 
-    // The title, wrapped; the height holds the plot and the panel, whichever is taller.
-    let title_lines = wrap(title, width as f64 - 20.0, 20.0 / 1.24);
-    let title_h = 14 + 24 * title_lines.len().max(1) as u32;
-    let panel_h = 14 + 21 * entries.len() as u32 + 30 + PANEL_ROW as u32 * (rows.len() as u32 + 1);
-    let height = (plot_h + BOTTOM + 2 * MARGIN + title_h)
-        .max(title_h + panel_h + 10)
-        .max(420);
-    let whole = SVGBackend::with_string(buf, (width, height)).into_drawing_area();
-    whole.fill(&WHITE)?;
-    let (head, root) = whole.split_vertically(title_h);
-    for (i, l) in title_lines.iter().enumerate() {
+/// A line sample of the legend.
+fn line_entry(colour: RGBColor, width: u32, dashed: bool, text: String) -> Entry {
+    Entry::new(
+        Key::Line {
+            colour,
+            width,
+            dashed,
+        },
+        text,
+    )
+}
+
+/// The legend's entries of a measurement's fitted fractures (those drawn).
+fn fitted_entries(m: &Measurement) -> Vec<Entry> {
+    let n_used = m.kept().filter(|f| f.longer).count();
+    let n_other = m.kept().count() - n_used;
+    let mut entries = Vec::new();
+    if n_used > 0 {
+        entries.push(line_entry(
+            rgb(FRACTURE_RGB),
+            4,
+            false,
+            format!("fitted fracture the spacing uses ({n_used})"),
+        ));
+    }
+    if n_other > 0 {
+        entries.push(line_entry(
+            rgb(UNUSED_RGB),
+            2,
+            true,
+            format!("fitted fracture, not in the spacing ({n_other})"),
+        ));
+    }
+    entries
+}
+
+/// The legend's entries of the tracked sets' fractures (those drawn).
+fn tracked_entries(sets: &OffsetSets) -> Vec<Entry> {
+    let n = |f: &dyn Fn(&crate::dem::measure::track::TrackedFracture) -> bool| {
+        sets.fractures.iter().filter(|x| f(x)).count()
+    };
+    let (n_longer, n_arrested) = (n(&|x| x.longer), n(&|x| !x.longer && x.arrested));
+    let n_other = sets.fractures.len() - n_longer - n_arrested;
+    let (green, purple) = (rgb(FRACTURE_RGB), rgb(LONGER_RGB));
+    let mut entries = Vec::new();
+    if n_other > 0 {
+        entries.push(line_entry(green, 2, false, format!("fracture ({n_other})")));
+    }
+    if n_arrested > 0 {
+        entries.push(line_entry(
+            green,
+            2,
+            true,
+            format!("arrested fracture ({n_arrested})"),
+        ));
+    }
+    if n_longer > 0 {
+        entries.push(line_entry(
+            purple,
+            4,
+            false,
+            format!("longer fracture ({n_longer})"),
+        ));
+    }
+    entries
+}
+
+/// The title's lines, centred.
+fn draw_title<DB: DrawingBackend>(
+    head: &DrawingArea<DB, Shift>,
+    lines: &[String],
+    width: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    for (i, l) in lines.iter().enumerate() {
         head.draw(&Text::new(
             l.clone(),
             (width as i32 / 2, 8 + 24 * i as i32),
@@ -631,8 +686,16 @@ fn draw<'a>(
                 .pos(Pos::new(HPos::Center, VPos::Top)),
         ))?;
     }
-    let (left, panel) = root.split_horizontally(chart_w);
-    let mut chart = ChartBuilder::on(&left)
+    Ok(())
+}
+
+/// The chart over the box and its axes.
+fn draw_axes<'a, DB: DrawingBackend>(
+    left: &'a DrawingArea<DB, Shift>,
+    view: &TopView,
+    g: &Geometry,
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(left)
         .margin(MARGIN)
         .x_label_area_size(BOTTOM)
         .y_label_area_size(LEFT)
@@ -641,8 +704,8 @@ fn draw<'a>(
     // long is 150 px wide here); y labels a row apart.
     let label_px = 12.0 / 1.24;
     let widest = tick_label_px(view.x_min_m, view.x_max_m, label_px);
-    let n_x = tick_budget(plot_w as f64, widest, label_px).min(10);
-    let n_y = tick_budget(plot_h as f64, label_px, label_px).min(10);
+    let n_x = tick_budget(g.plot_w as f64, widest, label_px).min(10);
+    let n_y = tick_budget(g.plot_h as f64, label_px, label_px).min(10);
     chart
         .configure_mesh()
         .disable_mesh()
@@ -655,13 +718,23 @@ fn draw<'a>(
         .x_label_formatter(&|v| fmt_tick(*v))
         .y_label_formatter(&|v| fmt_tick(*v))
         .draw()?;
+    Ok(chart)
+}
 
+/// The cracks in the box: those below the slab faint grey (when shown), then the slab's by
+/// mode.
+fn draw_cracks<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    cracks: &[CrackEvent],
+    view: &TopView,
+    z_cut: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     if view.show_deep {
         let grey = RGBColor(170, 170, 170).mix(0.35);
         chart.draw_series(
             cracks
                 .iter()
-                .filter(inside)
+                .filter(|c| inside(view, c))
                 .filter(|c| c.z_m < z_cut)
                 .map(|c| Circle::new((c.x_m, c.y_m), 1, grey.filled())),
         )?;
@@ -673,90 +746,106 @@ fn draw<'a>(
         chart.draw_series(
             cracks
                 .iter()
-                .filter(inside)
+                .filter(|c| inside(view, c))
                 .filter(|c| c.z_m >= z_cut && c.kind == kind)
                 .map(|c| Circle::new((c.x_m, c.y_m), 2, colour.mix(0.8).filled())),
         )?;
     }
+    Ok(())
+}
 
-    // The zones no measurement uses, shaded over the cracks.
-    if let Some(r) = view.measured {
-        let (x0, x1) = (view.x_min_m, view.x_max_m);
-        let (y0, y1) = (view.y_min_m, view.y_max_m);
-        let (rx0, rx1) = (r.x_min_m.clamp(x0, x1), r.x_max_m.clamp(x0, x1));
-        let (ry0, ry1) = (r.y_min_m.clamp(y0, y1), r.y_max_m.clamp(y0, y1));
-        let shade = rgb(EXCLUDED_RGB).mix(0.25).filled();
-        let rects = [
-            [(x0, y0), (rx0, y1)],
-            [(rx1, y0), (x1, y1)],
-            [(rx0, y0), (rx1, ry0)],
-            [(rx0, ry1), (rx1, y1)],
-        ];
-        chart.draw_series(
-            rects
-                .into_iter()
-                .filter(|[a, b]| b.0 > a.0 && b.1 > a.1)
-                .map(|c| Rectangle::new(c, shade)),
-        )?;
-    }
+/// The zones no measurement uses, shaded over the cracks.
+fn draw_excluded<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    view: &TopView,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let Some(r) = view.measured else {
+        return Ok(());
+    };
+    let (x0, x1) = (view.x_min_m, view.x_max_m);
+    let (y0, y1) = (view.y_min_m, view.y_max_m);
+    let (rx0, rx1) = (r.x_min_m.clamp(x0, x1), r.x_max_m.clamp(x0, x1));
+    let (ry0, ry1) = (r.y_min_m.clamp(y0, y1), r.y_max_m.clamp(y0, y1));
+    let shade = rgb(EXCLUDED_RGB).mix(0.25).filled();
+    let rects = [
+        [(x0, y0), (rx0, y1)],
+        [(rx1, y0), (x1, y1)],
+        [(rx0, y0), (rx1, ry0)],
+        [(rx0, ry1), (rx1, y1)],
+    ];
+    chart.draw_series(
+        rects
+            .into_iter()
+            .filter(|[a, b]| b.0 > a.0 && b.1 > a.1)
+            .map(|c| Rectangle::new(c, shade)),
+    )?;
+    Ok(())
+}
 
-    // The fault trace (notch), dashed.
-    chart.draw_series(DashedLineSeries::new(
-        [(0.0, view.notch_y_min_m), (0.0, view.notch_y_max_m)],
-        10,
-        6,
-        RGBColor(60, 60, 60).stroke_width(2),
-    ))?;
-
-    // Fitted fractures: the ones the spacing uses thick and green, the others thin, teal and
-    // dashed (told apart by width, dash and colour).
-    if let Some(m) = m {
-        for f in m.kept() {
-            let pts = [(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)];
-            if f.longer {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    pts.to_vec(),
-                    green.stroke_width(4),
-                )))?;
-            } else {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, teal.stroke_width(2)))?;
-            }
+/// Fitted fractures: the ones the spacing uses thick and green, the others thin, teal and
+/// dashed (told apart by width, dash and colour).
+fn draw_fitted<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    m: &Measurement,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (green, teal) = (rgb(FRACTURE_RGB), rgb(UNUSED_RGB));
+    for f in m.kept() {
+        let pts = [(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)];
+        if f.longer {
+            chart.draw_series(std::iter::once(PathElement::new(
+                pts.to_vec(),
+                green.stroke_width(4),
+            )))?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(pts, 6, 4, teal.stroke_width(2)))?;
         }
     }
+    Ok(())
+}
 
-    // Tracked sets: every fracture thin green (arrested ones dashed), the longer thick purple.
-    if let Overlay::Tracked(sets, _) = overlay {
-        for x in &sets.fractures {
-            let f = &x.fracture;
-            let pts = [(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)];
-            if x.longer {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    pts.to_vec(),
-                    purple.stroke_width(4),
-                )))?;
-            } else if x.arrested {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, green.stroke_width(2)))?;
-            } else {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    pts.to_vec(),
-                    green.stroke_width(2),
-                )))?;
-            }
+/// Tracked sets: every fracture thin green (arrested ones dashed), the longer thick purple.
+fn draw_tracked<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    sets: &OffsetSets,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (green, purple) = (rgb(FRACTURE_RGB), rgb(LONGER_RGB));
+    for x in &sets.fractures {
+        let f = &x.fracture;
+        let pts = [(f.x0_m, f.y0_m), (f.x1_m, f.y1_m)];
+        if x.longer {
+            chart.draw_series(std::iter::once(PathElement::new(
+                pts.to_vec(),
+                purple.stroke_width(4),
+            )))?;
+        } else if x.arrested {
+            chart.draw_series(DashedLineSeries::new(pts, 6, 4, green.stroke_width(2)))?;
+        } else {
+            chart.draw_series(std::iter::once(PathElement::new(
+                pts.to_vec(),
+                green.stroke_width(2),
+            )))?;
         }
     }
+    Ok(())
+}
 
-    // Shear sense: a half-arrow on each side of the fault, near the box's ends (dextral: the
-    // half x < 0 moves towards +y).
+/// Shear sense: a half-arrow on each side of the fault, near the box's ends (dextral: the
+/// half x < 0 moves towards +y).
+fn draw_shear_sense<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    view: &TopView,
+    g: &Geometry,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     for (x, up) in [
-        (view.x_min_m + 0.12 * dx, true),
-        (view.x_max_m - 0.12 * dx, false),
+        (view.x_min_m + 0.12 * g.dx, true),
+        (view.x_max_m - 0.12 * g.dx, false),
     ] {
         // 40 px long about y_max − 0.1·Δy, tip up (towards +y) on the left half, down on the
         // right.
         let (tip, tail, head) = if up { (-20, 20, 9) } else { (20, -20, -9) };
         let st = BLACK.stroke_width(2);
         chart.draw_series(std::iter::once(
-            EmptyElement::at((x, view.y_max_m - 0.1 * dy))
+            EmptyElement::at((x, view.y_max_m - 0.1 * g.dy))
                 + PathElement::new(vec![(0, tail), (0, tip)], st)
                 + Polygon::new(
                     vec![(0, tip - head / 3), (-5, tip + head), (5, tip + head)],
@@ -764,15 +853,20 @@ fn draw<'a>(
                 ),
         ))?;
     }
-    let px_per_m = {
-        let (a, _) = chart.backend_coord(&(view.x_min_m, 0.0));
-        let (b, _) = chart.backend_coord(&(view.x_max_m, 0.0));
-        (b - a) as f64 / dx
-    };
+    Ok(())
+}
 
-    // Legend, the scale bar and the measurement in the right panel.
+/// Legend, the scale bar (T long at the plot's `px_per_m`) and the measurement in the right
+/// panel.
+fn draw_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    rows: Vec<Row>,
+    view: &TopView,
+    px_per_m: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let font = ("sans-serif", PANEL_FONT).into_font();
-    let used = legend(&panel, &entries, (8, 14), PANEL_W as i32, 1, 13)?;
+    let used = legend(panel, entries, (8, 14), PANEL_W as i32, 1, 13)?;
     let mut y = used.y1 as i32 + 4 + PANEL_ROW;
     // Scale bar of length T, at the plot's scale.
     let bar = (view.thickness_m * px_per_m).round().max(1.0) as i32;
@@ -809,7 +903,6 @@ fn draw<'a>(
         };
         panel.draw(&Text::new(text, (8 + indent, y - 7), style))?;
     }
-    whole.present()?;
     Ok(())
 }
 

@@ -618,59 +618,25 @@ pub fn measure(
     let used: Vec<&CrackEvent> = used_idx.iter().map(|&k| &cracks[k]).collect();
     let points: Vec<[f64; 2]> = used.iter().map(|c| [c.x_m, c.y_m]).collect();
     let min_length = opts.min_length_for(layer);
-    let (link_m, n_clusters, n_noise, mut fractures, spectral, all) = match opts.method {
-        MeasureMethod::Dbscan => {
-            let link_m = opts.link_m.or_else(|| {
-                median(
-                    used.iter()
-                        .map(|c| c.size_m)
-                        .filter(|s| s.is_finite() && *s > 0.0),
-                )
-                .map(|m| DEFAULT_LINK_FACTOR * m)
-            });
-            let clusters = match link_m {
-                Some(eps) if !points.is_empty() => dbscan::dbscan(&points, eps, opts.min_points),
-                _ => dbscan::Clusters {
-                    labels: vec![None; points.len()],
-                    n_clusters: 0,
-                },
-            };
-            let mut members: Vec<Vec<usize>> = vec![Vec::new(); clusters.n_clusters];
-            for (i, l) in clusters.labels.iter().enumerate() {
-                if let Some(l) = l {
-                    members[*l as usize].push(i);
-                }
-            }
-            let fitted: Vec<(Fracture, &Vec<usize>)> = members
-                .iter()
-                .enumerate()
-                .filter_map(|(id, m)| fit_line(id as u32, m, &points, &used).map(|f| (f, m)))
-                .map(|(mut f, m)| {
-                    f.kept = f.n_cracks >= opts.min_cracks
-                        && f.length_m >= min_length
-                        && f.elongation >= opts.min_elongation;
-                    (f, m)
-                })
-                .collect();
-            let all: Vec<(Fracture, Vec<usize>)> = fitted
-                .iter()
-                .filter(|(f, _)| f.kept)
-                .map(|(f, m)| (*f, m.to_vec()))
-                .collect();
-            let fractures = fitted.into_iter().map(|(f, _)| f).collect();
-            let n_noise = clusters.labels.iter().filter(|l| l.is_none()).count();
-            (link_m, clusters.n_clusters, n_noise, fractures, None, all)
-        }
+    let Found {
+        link_m,
+        n_clusters,
+        n_noise,
+        mut fractures,
+        spectral,
+        all,
+    } = match opts.method {
+        MeasureMethod::Dbscan => dbscan_fractures(&used, &points, opts, min_length),
         MeasureMethod::Spectral => {
             let r = spectral::run(&used, layer, opts);
-            (
-                None,
-                r.n_candidates,
-                used.len() - r.n_in_fractures,
-                r.fractures,
-                r.peak,
-                r.all,
-            )
+            Found {
+                link_m: None,
+                n_clusters: r.n_candidates,
+                n_noise: used.len() - r.n_in_fractures,
+                fractures: r.fractures,
+                spectral: r.peak,
+                all: r.all,
+            }
         }
     };
     // members: indices into `used` → indices into `cracks`
@@ -696,55 +662,11 @@ pub fn measure(
             omega_mean_deg.map_or(1.0, |m| if m < 0.0 { -1.0 } else { 1.0 })
         }
     };
-    let same_sense = |f: &Fracture| f.kept && f.omega_deg * sense > 0.0 && f.y_at_fault_m.is_some();
-    let longest = fractures
-        .iter()
-        .filter(|f| same_sense(f))
-        .map(|f| f.length_m)
-        .fold(0.0, f64::max);
-    // Spectral: one fracture per period of the peak, so arrested short fractures between the
-    // long ones are not among them and every kept fracture of the sense counts; its cluster id
-    // is its period index, and a spacing is Δy over the periods it spans (a missing fracture
-    // does not double it). DBSCAN: the longer ones, successive differences.
     let spectral_method = opts.method == MeasureMethod::Spectral;
-    let longer_fraction = if spectral_method {
-        0.0
-    } else {
-        opts.longer_fraction
-    };
-    for f in fractures.iter_mut() {
-        f.longer = same_sense(f) && f.length_m >= longer_fraction * longest;
-    }
-    let mut ys: Vec<(f64, u32)> = fractures
-        .iter()
-        .filter(|f| f.longer)
-        .filter_map(|f| f.y_at_fault_m.map(|y| (y, f.cluster)))
-        .collect();
-    ys.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let spacings: Vec<f64> = ys
-        .windows(2)
-        .map(|w| {
-            let periods = if spectral_method {
-                w[1].1.abs_diff(w[0].1).max(1) as f64
-            } else {
-                1.0
-            };
-            (w[1].0 - w[0].0) / periods
-        })
-        .collect();
+    mark_longer(&mut fractures, sense, spectral_method, opts.longer_fraction);
+    let (n_longer, spacings) = spacings(&fractures, spectral_method);
     let (spacing_mean_m, spacing_sd_m) = mean_sd(&spacings);
     let t = layer.thickness_m;
-    let uniform_neighbours = link_m.and_then(|eps| {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in &points {
-            for a in 0..2 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-        let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-        (area > 0.0).then(|| points.len() as f64 * std::f64::consts::PI * eps * eps / area + 1.0)
-    });
     Ok(Measurement {
         method: opts.method,
         thickness_m: t,
@@ -754,7 +676,7 @@ pub fn measure(
         min_length_m: min_length,
         n_cracks_in: cracks.len(),
         n_cracks_used: used.len(),
-        uniform_neighbours,
+        uniform_neighbours: link_m.and_then(|eps| uniform_neighbours(&points, eps)),
         n_clusters,
         n_noise,
         n_fractures: omegas.len(),
@@ -762,7 +684,7 @@ pub fn measure(
         n_negative,
         omega_mean_deg,
         omega_sd_deg,
-        n_longer: ys.len(),
+        n_longer,
         spacing_mean_m,
         spacing_sd_m,
         n_spacings: spacings.len(),
@@ -774,6 +696,143 @@ pub fn measure(
         all_fractures,
         all_members,
     })
+}
+
+/// What a method found in the selected cracks, before the statistics over the fractures.
+struct Found {
+    /// Link distance used [m] (DBSCAN).
+    link_m: Option<f64>,
+    /// DBSCAN clusters, or spectral candidate fractures [-].
+    n_clusters: usize,
+    /// Selected cracks in no (kept, for spectral) fracture [-].
+    n_noise: usize,
+    /// Every fitted fracture, kept or not.
+    fractures: Vec<Fracture>,
+    /// The periodogram's peak (spectral).
+    spectral: Option<SpectralPeak>,
+    /// The kept fractures for the tracking, with their cracks (indices into the selection).
+    all: Vec<(Fracture, Vec<usize>)>,
+}
+
+/// Steps 2–4 of the DBSCAN method on the selected cracks `used` at `points` (x, y) [m]:
+/// cluster, fit a line to each cluster, keep those of at least `min_length` [m] (and the
+/// options' crack count and elongation).
+fn dbscan_fractures(
+    used: &[&CrackEvent],
+    points: &[[f64; 2]],
+    opts: &MeasureOptions,
+    min_length: f64,
+) -> Found {
+    let link_m = opts.link_m.or_else(|| {
+        median(
+            used.iter()
+                .map(|c| c.size_m)
+                .filter(|s| s.is_finite() && *s > 0.0),
+        )
+        .map(|m| DEFAULT_LINK_FACTOR * m)
+    });
+    let clusters = match link_m {
+        Some(eps) if !points.is_empty() => dbscan::dbscan(points, eps, opts.min_points),
+        _ => dbscan::Clusters {
+            labels: vec![None; points.len()],
+            n_clusters: 0,
+        },
+    };
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); clusters.n_clusters];
+    for (i, l) in clusters.labels.iter().enumerate() {
+        if let Some(l) = l {
+            members[*l as usize].push(i);
+        }
+    }
+    let fitted: Vec<(Fracture, &Vec<usize>)> = members
+        .iter()
+        .enumerate()
+        .filter_map(|(id, m)| fit_line(id as u32, m, points, used).map(|f| (f, m)))
+        .map(|(mut f, m)| {
+            f.kept = f.n_cracks >= opts.min_cracks
+                && f.length_m >= min_length
+                && f.elongation >= opts.min_elongation;
+            (f, m)
+        })
+        .collect();
+    let all: Vec<(Fracture, Vec<usize>)> = fitted
+        .iter()
+        .filter(|(f, _)| f.kept)
+        .map(|(f, m)| (*f, m.to_vec()))
+        .collect();
+    let fractures = fitted.into_iter().map(|(f, _)| f).collect();
+    let n_noise = clusters.labels.iter().filter(|l| l.is_none()).count();
+    Found {
+        link_m,
+        n_clusters: clusters.n_clusters,
+        n_noise,
+        fractures,
+        spectral: None,
+        all,
+    }
+}
+
+/// Mark the fractures of the spacing (`Fracture::longer`): kept, of the dominant `sense` (±1),
+/// crossing the fault and, with DBSCAN, at least `longer_fraction` of the longest such one.
+///
+/// Spectral: one fracture per period of the peak, so arrested short fractures between the
+/// long ones are not among them and every kept fracture of the sense counts; its cluster id
+/// is its period index, and a spacing is Δy over the periods it spans (a missing fracture
+/// does not double it). DBSCAN: the longer ones, successive differences.
+fn mark_longer(fractures: &mut [Fracture], sense: f64, spectral: bool, longer_fraction: f64) {
+    let same_sense = |f: &Fracture| f.kept && f.omega_deg * sense > 0.0 && f.y_at_fault_m.is_some();
+    let longest = fractures
+        .iter()
+        .filter(|f| same_sense(f))
+        .map(|f| f.length_m)
+        .fold(0.0, f64::max);
+    let longer_fraction = if spectral { 0.0 } else { longer_fraction };
+    for f in fractures.iter_mut() {
+        f.longer = same_sense(f) && f.length_m >= longer_fraction * longest;
+    }
+}
+
+/// The number of longer fractures and the spacings [m] between successive ones along y at the
+/// fault (spectral: each over the periods it spans, see [`mark_longer`]).
+fn spacings(fractures: &[Fracture], spectral: bool) -> (usize, Vec<f64>) {
+    let mut ys: Vec<(f64, u32)> = fractures
+        .iter()
+        .filter(|f| f.longer)
+        .filter_map(|f| f.y_at_fault_m.map(|y| (y, f.cluster)))
+        .collect();
+    ys.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let spacings = ys
+        .windows(2)
+        .map(|w| {
+            let periods = if spectral {
+                w[1].1.abs_diff(w[0].1).max(1) as f64
+            } else {
+                1.0
+            };
+            (w[1].0 - w[0].0) / periods
+        })
+        .collect();
+    (ys.len(), spacings)
+}
+
+/// The smallest and largest x and y of `points` [m] (±∞ when there are none).
+pub(crate) fn bounding_box(points: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    (lo, hi)
+}
+
+/// [`Measurement::uniform_neighbours`] of `points` at the link distance `eps` [m]; `None`
+/// when their bounding box has no area.
+fn uniform_neighbours(points: &[[f64; 2]], eps: f64) -> Option<f64> {
+    let (lo, hi) = bounding_box(points);
+    let area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    (area > 0.0).then(|| points.len() as f64 * std::f64::consts::PI * eps * eps / area + 1.0)
 }
 
 /// PCA line of one cluster; `None` for fewer than 2 cracks.

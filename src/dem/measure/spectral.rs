@@ -33,7 +33,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::{LN_2, TAU};
 
-use super::{Fracture, Layer, MIN_CROSSING_DEG, MeasureOptions, fit_line, median};
+use super::{Fracture, Layer, MIN_CROSSING_DEG, MeasureOptions, bounding_box, fit_line, median};
 use crate::dem::cracks::CrackEvent;
 
 /// Largest |ω| scanned [deg] (a fracture nearly across the fault: λ ≈ S).
@@ -295,7 +295,6 @@ fn parabolic(a: f64, b: f64, c: f64) -> f64 {
 }
 
 /// Run the spectral method on the selected cracks.
-#[allow(clippy::needless_range_loop)]
 pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) -> SpectralResult {
     let empty = SpectralResult {
         peak: None,
@@ -309,13 +308,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         return empty;
     }
     let t = layer.thickness_m;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in &pts {
-        for a in 0..2 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
+    let (lo, hi) = bounding_box(&pts);
     let (wx, ly) = (hi[0] - lo[0], hi[1] - lo[1]);
     let size = median(
         used.iter()
@@ -329,136 +322,20 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     }
     let bin = opts.bin_m.or(size).unwrap_or(0.05 * t);
     let (k_lo, k_hi) = (1.0 / s_max, 1.0 / s_min);
-    let dk = 1.0 / (4.0 * ly);
-    let n_s = (((k_hi - k_lo) / dk).ceil() as usize + 1).clamp(3, MAX_SPACINGS);
-    let ky: Vec<f64> = (0..n_s)
-        .map(|j| k_lo + (k_hi - k_lo) * j as f64 / (n_s - 1) as f64)
-        .collect();
+    let ky = spacing_axis(k_lo, k_hi, ly);
+    let n_s = ky.len();
     let step = opts.omega_step_deg;
-    let n_half = ((MAX_OMEGA_DEG - MIN_CROSSING_DEG) / step).floor() as usize + 1;
-    let mut omegas: Vec<f64> = (0..n_half)
-        .rev()
-        .map(|i| -(MIN_CROSSING_DEG + i as f64 * step).to_radians())
-        .collect();
-    omegas.extend((0..n_half).map(|i| (MIN_CROSSING_DEG + i as f64 * step).to_radians()));
+    let omegas = omega_axis(step);
     let grid = scan(&pts, &omegas, &ky, s_min);
 
-    // Noise level: the median over the shorter half of the spacings (larger 1/S), where the
-    // marginals' prediction is ≈ 0 and removes no variance (at long spacings it does, which
-    // would pull the median down and inflate every normalised power).
-    let mut sorted: Vec<f64> = (0..omegas.len())
-        .flat_map(|i| (n_s / 2..n_s).map(move |j| (i, j)))
-        .map(|(i, j)| grid.p(i, j))
-        .collect();
-    sorted.sort_by(f64::total_cmp);
-    let med = sorted[sorted.len() / 2];
+    let med = noise_median(&grid, omegas.len());
     let noise = if med > 0.0 { med / LN_2 } else { 1.0 };
-    let (mut bi, mut bj) = (0, 0);
-    for i in 0..omegas.len() {
-        for j in 0..n_s {
-            if grid.p(i, j) > grid.p(bi, bj) {
-                (bi, bj) = (i, j);
-            }
-        }
-    }
+    let (bi, bj) = grid_max(&grid, omegas.len());
     let p_grid_max = grid.p(bi, bj);
-    // Harmonic rule: the largest k whose spacing k·S (same ω ± 3°, 1/S within ± 5 %) still
-    // holds ≥ harmonic_ratio of the maximum's power is the fundamental.
-    let mut harmonic = 1u32;
-    for k in 2..=8u32 {
-        let target = ky[bj] / k as f64;
-        if target < k_lo * 0.95 {
-            break;
-        }
-        let mut best: Option<(usize, usize)> = None;
-        for i in 0..omegas.len() {
-            if (omegas[i] - omegas[bi]).abs() > 3f64.to_radians() || omegas[i] * omegas[bi] < 0.0 {
-                continue;
-            }
-            for j in 0..n_s {
-                if (ky[j] - target).abs() <= 0.05 * target
-                    && best.is_none_or(|(a, b)| grid.p(i, j) > grid.p(a, b))
-                {
-                    best = Some((i, j));
-                }
-            }
-        }
-        if let Some((i, j)) = best
-            && grid.p(i, j) >= opts.harmonic_ratio * p_grid_max
-        {
-            harmonic = k;
-        }
-    }
-    // Refine at the global maximum: parabola through the neighbours in ω (same sign) and in
-    // 1/S. A harmonic shares the fundamental's ω and has k times its 1/S, with the same
-    // absolute resolution in each: the maximum fixes ω and S best, and S = k × its spacing.
-    let (fi, fj) = (bi, bj);
-    let di = if fi > 0
-        && fi + 1 < omegas.len()
-        && omegas[fi - 1] * omegas[fi] > 0.0
-        && omegas[fi + 1] * omegas[fi] > 0.0
-    {
-        parabolic(grid.p(fi - 1, fj), grid.p(fi, fj), grid.p(fi + 1, fj))
-    } else {
-        0.0
-    };
-    let dj = if fj > 0 && fj + 1 < n_s {
-        parabolic(grid.p(fi, fj - 1), grid.p(fi, fj), grid.p(fi, fj + 1))
-    } else {
-        0.0
-    };
-    let omega = omegas[fi] + di * step.to_radians();
-    let k_ref = ky[fj] + dj * (ky[1] - ky[0]);
-    let (kx, kyv) = wave_vector(omega, k_ref);
-    let (power_max, _) = exact_power(&pts, kx, kyv);
-    let (gkx, gky) = wave_vector(omegas[fi], ky[fj]);
-    let (gp, _) = exact_power(&pts, gkx, gky);
-    let (omega, k_ref) = if gp > power_max {
-        // the parabola overshot: keep the grid point
-        (omegas[fi], ky[fj])
-    } else {
-        (omega, k_ref)
-    };
+    let harmonic = harmonic(&grid, &omegas, (bi, bj), k_lo, opts.harmonic_ratio);
+    let (omega, k_ref) = refine_at_max(&pts, &grid, &omegas, (bi, bj), step);
     let k_ref = k_ref / harmonic as f64;
-    // ω of the fundamental's peak is only as sharp as λ/length (tens of degrees for short
-    // fractures); its harmonics share it and are h times sharper. Refine ω on the summed power
-    // of the first REFINE_HARMONICS harmonics (those with λ/h ≥ 2 bins), ± REFINE_SPAN_DEG
-    // in steps of 5·REFINE_STEP_DEG, then ± 5 steps of REFINE_STEP_DEG around the best.
-    let omega = {
-        let lam = |w: f64| (1.0 / k_ref) * w.sin().abs();
-        let n_h = (1..=REFINE_HARMONICS)
-            .take_while(|&h| lam(omega) / h as f64 >= 2.0 * bin)
-            .count()
-            .max(1);
-        let ks: Vec<f64> = (1..=n_h).map(|h| k_ref * h as f64).collect();
-        let ys = y_sums(&pts, &ks);
-        let summed =
-            |w: f64| -> f64 { powers_at(&pts, w, &ks, &ys, 1.0 / ks[n_h - 1]).iter().sum() };
-        let ok = |w: f64| {
-            w.signum() == omega.signum()
-                && w.abs() >= MIN_CROSSING_DEG.to_radians()
-                && w.abs() <= MAX_OMEGA_DEG.to_radians()
-        };
-        // coarse (5 steps) over the span, then fine around the coarse best
-        let best_of = |centre: f64, half: f64, step: f64| -> f64 {
-            let n = (half / step).round() as i64;
-            let cands: Vec<f64> = (-n..=n)
-                .map(|i| centre + (i as f64 * step).to_radians())
-                .filter(|&w| ok(w))
-                .collect();
-            let sums: Vec<f64> = cands.par_iter().map(|&w| summed(w)).collect();
-            let mut best = 0;
-            for i in 0..sums.len() {
-                if sums[i] > sums[best] {
-                    best = i;
-                }
-            }
-            cands.get(best).copied().unwrap_or(centre)
-        };
-        let coarse = 5.0 * REFINE_STEP_DEG;
-        let w1 = best_of(omega, REFINE_SPAN_DEG, coarse);
-        best_of(w1, coarse, REFINE_STEP_DEG)
-    };
+    let omega = refine_omega(&pts, omega, k_ref, bin);
     // Power and phase of the fundamental (the phase places the fractures).
     let (kx, kyv) = wave_vector(omega, k_ref);
     let (power, phase) = exact_power(&pts, kx, kyv);
@@ -474,15 +351,7 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         .max(1.0);
     // The statistic searched is the grid's maximum: its false-alarm probability.
     let false_alarm = -(n_trials * (-(-(p_grid_max / noise)).exp()).ln_1p()).exp_m1();
-    // A maximum on the boundary of the scan (first or last spacing, |ω| at 5° or 85°) is not a
-    // resolved peak: the true maximum may lie outside, e.g. a slow modulation of the damage
-    // zone at S ≥ S_max. No fractures are extracted from it.
-    let on_edge = bj == 0
-        || bj + 1 == n_s
-        || bi == 0
-        || bi + 1 == omegas.len()
-        || omegas[bi - 1] * omegas[bi] < 0.0
-        || omegas[bi + 1] * omegas[bi] < 0.0;
+    let on_edge = on_edge(&omegas, n_s, (bi, bj));
     let significant = false_alarm <= opts.max_false_alarm;
     let peak = SpectralPeak {
         omega_deg: omega.to_degrees(),
@@ -509,7 +378,19 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
             ..empty
         };
     }
-    let (fractures, members, n_in) = extract(&pts, used, omega, lambda, phase, bin, layer, opts);
+    let field = Field {
+        pts: &pts,
+        used,
+        bin_m: bin,
+        layer,
+        opts,
+    };
+    let comb = Comb {
+        omega_rad: omega,
+        lambda_m: lambda,
+        phase_rad: phase,
+    };
+    let (fractures, members, n_in) = extract(&field, comb);
     // The finest comb: the grid's maximum, k·(1/S) when the harmonic rule chose k. A comb
     // position without a fracture has no excess over its neighbours and is not kept, so this
     // finds the short fractures between the longer ones too.
@@ -522,16 +403,12 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
         let k_fine = k_ref * harmonic as f64;
         let (kx, kyv) = wave_vector(omega, k_fine);
         let (_, phase_fine) = exact_power(&pts, kx, kyv);
-        let (fr, mem, _) = extract(
-            &pts,
-            used,
-            omega,
-            lambda / harmonic as f64,
-            phase_fine,
-            bin,
-            layer,
-            opts,
-        );
+        let fine = Comb {
+            omega_rad: omega,
+            lambda_m: lambda / harmonic as f64,
+            phase_rad: phase_fine,
+        };
+        let (fr, mem, _) = extract(&field, fine);
         all_of(fr, mem)
     };
     SpectralResult {
@@ -543,105 +420,382 @@ pub(super) fn run(used: &[&CrackEvent], layer: &Layer, opts: &MeasureOptions) ->
     }
 }
 
-/// The fractures of a significant peak: one per period in u, each the cracks of a strip
-/// |u − u_m| ≤ w over the best run along strike where the strip holds more cracks than the
-/// two strips half a period away. Kept: ≥ min_cracks, ≥ min_length, excess ≥
-/// [`EXCESS_SIGMAS`]·√(reference + 1), and within [`MAX_FAULT_GAP_FRACTION`]·T of the fault.
-#[allow(clippy::too_many_arguments)]
-fn extract(
-    pts: &[[f64; 2]],
-    used: &[&CrackEvent],
-    omega: f64,
-    lambda: f64,
-    phase: f64,
-    bin: f64,
-    layer: &Layer,
-    opts: &MeasureOptions,
-) -> (Vec<Fracture>, Vec<Vec<usize>>, usize) {
-    let (s, c) = omega.sin_cos();
-    let u: Vec<f64> = pts.iter().map(|p| p[0] * c - p[1] * s).collect();
-    let v: Vec<f64> = pts.iter().map(|p| p[0] * s + p[1] * c).collect();
-    let hist = Hist::new(u.iter().copied(), bin);
-    let nb = hist.counts.len();
-    let smooth: Vec<f64> = (0..nb)
-        .map(|b| {
-            let g = |k: isize| {
-                let i = b as isize + k;
-                if i < 0 || i >= nb as isize {
-                    0.0
-                } else {
-                    hist.counts[i as usize]
-                }
-            };
-            0.25 * g(-1) + 0.5 * g(0) + 0.25 * g(1)
-        })
+/// The scan's 1/S from `k_lo` to `k_hi` [1/m], 1/(4·`ly`) apart (`ly` the field's extent along
+/// y [m]), at least 3 and at most [`MAX_SPACINGS`].
+fn spacing_axis(k_lo: f64, k_hi: f64, ly: f64) -> Vec<f64> {
+    let dk = 1.0 / (4.0 * ly);
+    let n_s = (((k_hi - k_lo) / dk).ceil() as usize + 1).clamp(3, MAX_SPACINGS);
+    (0..n_s)
+        .map(|j| k_lo + (k_hi - k_lo) * j as f64 / (n_s - 1) as f64)
+        .collect()
+}
+
+/// The scan's strikes [rad], increasing: ±[`MIN_CROSSING_DEG`] to ±[`MAX_OMEGA_DEG`] every
+/// `step` [deg], the negative ones first.
+fn omega_axis(step: f64) -> Vec<f64> {
+    let n_half = ((MAX_OMEGA_DEG - MIN_CROSSING_DEG) / step).floor() as usize + 1;
+    let mut omegas: Vec<f64> = (0..n_half)
+        .rev()
+        .map(|i| -(MIN_CROSSING_DEG + i as f64 * step).to_radians())
         .collect();
-    let u_lo = hist.lo;
-    let u_hi = hist.lo + nb as f64 * hist.h;
-    let w = (STRIP_BINS * bin).min(0.25 * lambda);
-    let vb = ALONG_BINS * bin;
-    let (v_lo, v_hi) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    let n_vb = (((v_hi - v_lo) / vb).floor() as usize + 1).min(MAX_BINS);
-    let vbin = |x: f64| (((x - v_lo) / vb) as usize).min(n_vb - 1);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for a in 0..2 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
+    omegas.extend((0..n_half).map(|i| (MIN_CROSSING_DEG + i as f64 * step).to_radians()));
+    omegas
+}
+
+/// Noise level: the median raw power over the shorter half of the spacings (larger 1/S), where
+/// the marginals' prediction is ≈ 0 and removes no variance (at long spacings it does, which
+/// would pull the median down and inflate every normalised power).
+fn noise_median(grid: &Grid, n_omega: usize) -> f64 {
+    let n_s = grid.ky.len();
+    let mut sorted: Vec<f64> = (0..n_omega)
+        .flat_map(|i| (n_s / 2..n_s).map(move |j| (i, j)))
+        .map(|(i, j)| grid.p(i, j))
+        .collect();
+    sorted.sort_by(f64::total_cmp);
+    sorted[sorted.len() / 2]
+}
+
+/// The grid's global maximum (ω index, 1/S index): the first of equal ones.
+fn grid_max(grid: &Grid, n_omega: usize) -> (usize, usize) {
+    let (mut bi, mut bj) = (0, 0);
+    for i in 0..n_omega {
+        for j in 0..grid.ky.len() {
+            if grid.p(i, j) > grid.p(bi, bj) {
+                (bi, bj) = (i, j);
+            }
         }
     }
-    // (u, v) back to (x, y): x = u·cos ω + v·sin ω, y = −u·sin ω + v·cos ω
-    let inside = |uu: f64, vv: f64| {
-        let x = uu * c + vv * s;
-        let y = -uu * s + vv * c;
-        (lo[0]..=hi[0]).contains(&x) && (lo[1]..=hi[1]).contains(&y)
+    (bi, bj)
+}
+
+/// Harmonic rule: the largest k whose spacing k·S (same ω ± 3°, 1/S within ± 5 %) of the
+/// maximum at (bi, bj) still holds ≥ `ratio` of the maximum's power is the fundamental; 1 when
+/// none does. `k_lo` is the smallest 1/S scanned [1/m].
+#[allow(clippy::needless_range_loop)]
+fn harmonic(grid: &Grid, omegas: &[f64], (bi, bj): (usize, usize), k_lo: f64, ratio: f64) -> u32 {
+    let ky = &grid.ky;
+    let n_s = ky.len();
+    let p_grid_max = grid.p(bi, bj);
+    let mut harmonic = 1u32;
+    for k in 2..=8u32 {
+        let target = ky[bj] / k as f64;
+        if target < k_lo * 0.95 {
+            break;
+        }
+        let mut best: Option<(usize, usize)> = None;
+        for i in 0..omegas.len() {
+            if (omegas[i] - omegas[bi]).abs() > 3f64.to_radians() || omegas[i] * omegas[bi] < 0.0 {
+                continue;
+            }
+            for j in 0..n_s {
+                if (ky[j] - target).abs() <= 0.05 * target
+                    && best.is_none_or(|(a, b)| grid.p(i, j) > grid.p(a, b))
+                {
+                    best = Some((i, j));
+                }
+            }
+        }
+        if let Some((i, j)) = best
+            && grid.p(i, j) >= ratio * p_grid_max
+        {
+            harmonic = k;
+        }
+    }
+    harmonic
+}
+
+/// Refine at the global maximum (fi, fj): parabola through the neighbours in ω (same sign) and
+/// in 1/S, the grid point kept where the parabola overshot. A harmonic shares the
+/// fundamental's ω and has k times its 1/S, with the same absolute resolution in each: the
+/// maximum fixes ω and S best, and S = k × its spacing. (ω [rad], 1/S [1/m]); `step` is the
+/// grid's step in ω [deg].
+fn refine_at_max(
+    pts: &[[f64; 2]],
+    grid: &Grid,
+    omegas: &[f64],
+    (fi, fj): (usize, usize),
+    step: f64,
+) -> (f64, f64) {
+    let ky = &grid.ky;
+    let n_s = ky.len();
+    let di = if fi > 0
+        && fi + 1 < omegas.len()
+        && omegas[fi - 1] * omegas[fi] > 0.0
+        && omegas[fi + 1] * omegas[fi] > 0.0
+    {
+        parabolic(grid.p(fi - 1, fj), grid.p(fi, fj), grid.p(fi + 1, fj))
+    } else {
+        0.0
     };
-    // u of the first phase-aligned position: f·u ≡ phase/2π (mod 1)
-    let u0 = phase / TAU * lambda;
-    let m_lo = ((u_lo - u0) / lambda).floor() as i64;
-    let m_hi = ((u_hi - u0) / lambda).ceil() as i64;
-    let mut centres: Vec<(u32, f64)> = Vec::new();
-    for m in m_lo..=m_hi {
-        let um = u0 + m as f64 * lambda;
-        let (a, b) = (um - 0.25 * lambda, um + 0.25 * lambda);
-        if b < u_lo || a > u_hi {
-            continue;
-        }
-        let ba = (((a - u_lo) / hist.h).floor().max(0.0)) as usize;
-        let bb = ((((b - u_lo) / hist.h).ceil()) as usize).min(nb - 1);
-        let mut best = ba;
-        for k in ba..=bb {
-            if smooth[k] > smooth[best] {
-                best = k;
-            }
-        }
-        if smooth[best] > 0.0 {
-            let uc = u_lo + (best as f64 + 0.5) * hist.h;
-            if centres.last().is_none_or(|&(_, l)| uc - l > 0.5 * lambda) {
-                centres.push(((m - m_lo) as u32, uc));
-            }
-        }
+    let dj = if fj > 0 && fj + 1 < n_s {
+        parabolic(grid.p(fi, fj - 1), grid.p(fi, fj), grid.p(fi, fj + 1))
+    } else {
+        0.0
+    };
+    let omega = omegas[fi] + di * step.to_radians();
+    let k_ref = ky[fj] + dj * (ky[1] - ky[0]);
+    let (kx, kyv) = wave_vector(omega, k_ref);
+    let (power_max, _) = exact_power(pts, kx, kyv);
+    let (gkx, gky) = wave_vector(omegas[fi], ky[fj]);
+    let (gp, _) = exact_power(pts, gkx, gky);
+    if gp > power_max {
+        // the parabola overshot: keep the grid point
+        (omegas[fi], ky[fj])
+    } else {
+        (omega, k_ref)
     }
-    let min_length = opts.min_length_for(layer);
+}
+
+/// ω [rad] refined about `omega` at the fundamental's 1/S `k_ref` [1/m]. ω of the fundamental's
+/// peak is only as sharp as λ/length (tens of degrees for short fractures); its harmonics share
+/// it and are h times sharper. Refine ω on the summed power of the first [`REFINE_HARMONICS`]
+/// harmonics (those with λ/h ≥ 2 bins of `bin` [m]), ± [`REFINE_SPAN_DEG`] in steps of
+/// 5·[`REFINE_STEP_DEG`], then ± 5 steps of [`REFINE_STEP_DEG`] around the best.
+fn refine_omega(pts: &[[f64; 2]], omega: f64, k_ref: f64, bin: f64) -> f64 {
+    let lam = |w: f64| (1.0 / k_ref) * w.sin().abs();
+    let n_h = (1..=REFINE_HARMONICS)
+        .take_while(|&h| lam(omega) / h as f64 >= 2.0 * bin)
+        .count()
+        .max(1);
+    let ks: Vec<f64> = (1..=n_h).map(|h| k_ref * h as f64).collect();
+    let ys = y_sums(pts, &ks);
+    let summed = |w: f64| -> f64 { powers_at(pts, w, &ks, &ys, 1.0 / ks[n_h - 1]).iter().sum() };
+    let ok = |w: f64| {
+        w.signum() == omega.signum()
+            && w.abs() >= MIN_CROSSING_DEG.to_radians()
+            && w.abs() <= MAX_OMEGA_DEG.to_radians()
+    };
+    // coarse (5 steps) over the span, then fine around the coarse best
+    let best_of = |centre: f64, half: f64, step: f64| -> f64 {
+        let n = (half / step).round() as i64;
+        let cands: Vec<f64> = (-n..=n)
+            .map(|i| centre + (i as f64 * step).to_radians())
+            .filter(|&w| ok(w))
+            .collect();
+        let sums: Vec<f64> = cands.par_iter().map(|&w| summed(w)).collect();
+        let mut best = 0;
+        for i in 0..sums.len() {
+            if sums[i] > sums[best] {
+                best = i;
+            }
+        }
+        cands.get(best).copied().unwrap_or(centre)
+    };
+    let coarse = 5.0 * REFINE_STEP_DEG;
+    let w1 = best_of(omega, REFINE_SPAN_DEG, coarse);
+    best_of(w1, coarse, REFINE_STEP_DEG)
+}
+
+/// Whether the maximum at (bi, bj) lies on the boundary of the scan (first or last spacing,
+/// |ω| at 5° or 85°): not a resolved peak, the true maximum may lie outside, e.g. a slow
+/// modulation of the damage zone at S ≥ S_max. No fractures are extracted from it.
+fn on_edge(omegas: &[f64], n_s: usize, (bi, bj): (usize, usize)) -> bool {
+    bj == 0
+        || bj + 1 == n_s
+        || bi == 0
+        || bi + 1 == omegas.len()
+        || omegas[bi - 1] * omegas[bi] < 0.0
+        || omegas[bi + 1] * omegas[bi] < 0.0
+}
+
+/// The selected cracks a peak's fractures are extracted from, and what they are kept by.
+#[derive(Clone, Copy)]
+struct Field<'a> {
+    /// (x, y) of the selected cracks [m].
+    pts: &'a [[f64; 2]],
+    /// The selected cracks, in the order of `pts`.
+    used: &'a [&'a CrackEvent],
+    /// The u-bin: the histogram's bin across strike [m].
+    bin_m: f64,
+    /// The measured layer (T for the fault gap and the minimum length).
+    layer: &'a Layer,
+    /// The measurement's options.
+    opts: &'a MeasureOptions,
+}
+
+/// A comb of fracture positions across strike.
+#[derive(Clone, Copy)]
+struct Comb {
+    /// Strike ω [rad].
+    omega_rad: f64,
+    /// Period across strike λ [m].
+    lambda_m: f64,
+    /// Phase of Z at the comb's wave vector: places the positions, f·u ≡ phase/2π (mod 1)
+    /// [rad].
+    phase_rad: f64,
+}
+
+/// The fractures of a significant peak: one per period in u of `comb`, each the cracks of a
+/// strip |u − u_m| ≤ w over the best run along strike where the strip holds more cracks than
+/// the two strips half a period away. Kept: ≥ min_cracks, ≥ min_length, excess ≥
+/// [`EXCESS_SIGMAS`]·√(reference + 1), and within [`MAX_FAULT_GAP_FRACTION`]·T of the fault.
+/// (fractures, their cracks as indices into `field.used`, cracks in kept fractures).
+fn extract(field: &Field, comb: Comb) -> (Vec<Fracture>, Vec<Vec<usize>>, usize) {
+    let strips = Strips::new(*field, comb);
     let mut fractures = Vec::new();
     let mut members = Vec::new();
     let mut n_in = 0;
-    for &(id, uc) in &centres {
+    for (id, uc) in strips.centres(comb.phase_rad) {
+        if let Some((f, idx)) = strips.fracture_at(id, uc) {
+            if f.kept {
+                n_in += idx.len();
+            }
+            fractures.push(f);
+            members.push(idx);
+        }
+    }
+    (fractures, members, n_in)
+}
+
+/// The cracks in the comb's frame (u across strike, v along it) and the bins along strike.
+struct Strips<'a> {
+    /// The cracks and the rules.
+    field: Field<'a>,
+    /// Period across strike λ [m].
+    lambda: f64,
+    /// sin ω.
+    sin: f64,
+    /// cos ω.
+    cos: f64,
+    /// u of each crack [m].
+    u: Vec<f64>,
+    /// v of each crack [m].
+    v: Vec<f64>,
+    /// The cracks' histogram in u.
+    hist: Hist,
+    /// Half-width of a fracture's strip [m].
+    w: f64,
+    /// Smallest v [m].
+    v_lo: f64,
+    /// The bin along strike [m].
+    vb: f64,
+    /// Bins along strike [-].
+    n_vb: usize,
+    /// Smallest x and y of the cracks [m].
+    lo: [f64; 2],
+    /// Largest x and y of the cracks [m].
+    hi: [f64; 2],
+}
+
+impl<'a> Strips<'a> {
+    fn new(field: Field<'a>, comb: Comb) -> Self {
+        let (pts, bin) = (field.pts, field.bin_m);
+        let lambda = comb.lambda_m;
+        let (s, c) = comb.omega_rad.sin_cos();
+        let u: Vec<f64> = pts.iter().map(|p| p[0] * c - p[1] * s).collect();
+        let v: Vec<f64> = pts.iter().map(|p| p[0] * s + p[1] * c).collect();
+        let hist = Hist::new(u.iter().copied(), bin);
+        let w = (STRIP_BINS * bin).min(0.25 * lambda);
+        let vb = ALONG_BINS * bin;
+        let (v_lo, v_hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let n_vb = (((v_hi - v_lo) / vb).floor() as usize + 1).min(MAX_BINS);
+        let (lo, hi) = bounding_box(pts);
+        Strips {
+            field,
+            lambda,
+            sin: s,
+            cos: c,
+            u,
+            v,
+            hist,
+            w,
+            v_lo,
+            vb,
+            n_vb,
+            lo,
+            hi,
+        }
+    }
+
+    /// The bin along strike of `x` = v [m].
+    fn vbin(&self, x: f64) -> usize {
+        (((x - self.v_lo) / self.vb) as usize).min(self.n_vb - 1)
+    }
+
+    /// Whether (u, v) lies in the cracks' bounding box: (u, v) back to (x, y),
+    /// x = u·cos ω + v·sin ω, y = −u·sin ω + v·cos ω.
+    fn inside(&self, uu: f64, vv: f64) -> bool {
+        let (s, c) = (self.sin, self.cos);
+        let x = uu * c + vv * s;
+        let y = -uu * s + vv * c;
+        (self.lo[0]..=self.hi[0]).contains(&x) && (self.lo[1]..=self.hi[1]).contains(&y)
+    }
+
+    /// The strips' centres: per phase-aligned position of the comb (at `phase` [rad]), the
+    /// densest bin of the smoothed histogram within a quarter period, (period index, u [m]).
+    fn centres(&self, phase: f64) -> Vec<(u32, f64)> {
+        let (hist, lambda) = (&self.hist, self.lambda);
+        let nb = hist.counts.len();
+        let smooth: Vec<f64> = (0..nb)
+            .map(|b| {
+                let g = |k: isize| {
+                    let i = b as isize + k;
+                    if i < 0 || i >= nb as isize {
+                        0.0
+                    } else {
+                        hist.counts[i as usize]
+                    }
+                };
+                0.25 * g(-1) + 0.5 * g(0) + 0.25 * g(1)
+            })
+            .collect();
+        let u_lo = hist.lo;
+        let u_hi = hist.lo + nb as f64 * hist.h;
+        // u of the first phase-aligned position: f·u ≡ phase/2π (mod 1)
+        let u0 = phase / TAU * lambda;
+        let m_lo = ((u_lo - u0) / lambda).floor() as i64;
+        let m_hi = ((u_hi - u0) / lambda).ceil() as i64;
+        let mut centres: Vec<(u32, f64)> = Vec::new();
+        for m in m_lo..=m_hi {
+            let um = u0 + m as f64 * lambda;
+            let (a, b) = (um - 0.25 * lambda, um + 0.25 * lambda);
+            if b < u_lo || a > u_hi {
+                continue;
+            }
+            let ba = (((a - u_lo) / hist.h).floor().max(0.0)) as usize;
+            let bb = ((((b - u_lo) / hist.h).ceil()) as usize).min(nb - 1);
+            let mut best = ba;
+            for k in ba..=bb {
+                if smooth[k] > smooth[best] {
+                    best = k;
+                }
+            }
+            if smooth[best] > 0.0 {
+                let uc = u_lo + (best as f64 + 0.5) * hist.h;
+                if centres.last().is_none_or(|&(_, l)| uc - l > 0.5 * lambda) {
+                    centres.push(((m - m_lo) as u32, uc));
+                }
+            }
+        }
+        centres
+    }
+
+    /// The fracture of the strip about `uc` [m] (period `id`), kept or not, with its cracks;
+    /// `None` without a well-populated run along strike or a line to fit.
+    fn fracture_at(&self, id: u32, uc: f64) -> Option<(Fracture, Vec<usize>)> {
+        let Field {
+            pts,
+            used,
+            layer,
+            opts,
+            ..
+        } = self.field;
+        let (u, v, w, lambda, n_vb) = (&self.u, &self.v, self.w, self.lambda, self.n_vb);
         let mut ns = vec![0.0f64; n_vb];
         let mut nl = vec![0.0f64; n_vb];
         let mut nh = vec![0.0f64; n_vb];
         for k in 0..pts.len() {
             let d = u[k] - uc;
             if d.abs() <= w {
-                ns[vbin(v[k])] += 1.0;
+                ns[self.vbin(v[k])] += 1.0;
             } else if (d + 0.5 * lambda).abs() <= w {
-                nl[vbin(v[k])] += 1.0;
+                nl[self.vbin(v[k])] += 1.0;
             } else if (d - 0.5 * lambda).abs() <= w {
-                nh[vbin(v[k])] += 1.0;
+                nh[self.vbin(v[k])] += 1.0;
             }
         }
         // The reference of a bin along strike: the mean of the strips half a period away whose
@@ -649,11 +803,11 @@ fn extract(
         // the field and would count as empty); none inside → no excess.
         let nr: Vec<f64> = (0..n_vb)
             .map(|b| {
-                let vc = v_lo + (b as f64 + 0.5) * vb;
+                let vc = self.v_lo + (b as f64 + 0.5) * self.vb;
                 let mut sum = 0.0;
                 let mut n = 0.0;
                 for (cnt, ur) in [(nl[b], uc - 0.5 * lambda), (nh[b], uc + 0.5 * lambda)] {
-                    if inside(ur, vc) {
+                    if self.inside(ur, vc) {
                         sum += cnt;
                         n += 1.0;
                     }
@@ -676,32 +830,26 @@ fn extract(
             }
         }
         if best <= 0.0 {
-            continue;
+            return None;
         }
         let excess: f64 = (best_a..=best_b).map(|b| ns[b] - nr[b]).sum();
         let refsum: f64 = (best_a..=best_b).map(|b| nr[b]).sum();
         let idx: Vec<usize> = (0..pts.len())
-            .filter(|&k| (u[k] - uc).abs() <= w && (best_a..=best_b).contains(&vbin(v[k])))
+            .filter(|&k| (u[k] - uc).abs() <= w && (best_a..=best_b).contains(&self.vbin(v[k])))
             .collect();
-        if let Some(mut f) = fit_line(id, &idx, pts, used) {
-            // closest approach of the segment to the fault trace x = 0
-            let gap = if f.x0_m * f.x1_m <= 0.0 {
-                0.0
-            } else {
-                f.x0_m.abs().min(f.x1_m.abs())
-            };
-            f.kept = idx.len() >= opts.min_cracks
-                && gap <= MAX_FAULT_GAP_FRACTION * layer.thickness_m
-                && excess >= EXCESS_SIGMAS * (refsum + 1.0).sqrt()
-                && f.length_m >= min_length;
-            if f.kept {
-                n_in += idx.len();
-            }
-            fractures.push(f);
-            members.push(idx);
-        }
+        let mut f = fit_line(id, &idx, pts, used)?;
+        // closest approach of the segment to the fault trace x = 0
+        let gap = if f.x0_m * f.x1_m <= 0.0 {
+            0.0
+        } else {
+            f.x0_m.abs().min(f.x1_m.abs())
+        };
+        f.kept = idx.len() >= opts.min_cracks
+            && gap <= MAX_FAULT_GAP_FRACTION * layer.thickness_m
+            && excess >= EXCESS_SIGMAS * (refsum + 1.0).sqrt()
+            && f.length_m >= opts.min_length_for(layer);
+        Some((f, idx))
     }
-    (fractures, members, n_in)
 }
 
 #[cfg(test)]

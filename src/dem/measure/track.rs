@@ -481,11 +481,19 @@ pub fn track(
     let saturated_index = intact
         .iter()
         .position(|f| f.is_some_and(|f| f < opts.saturation_intact_fraction));
+    let ctx = SeriesContext {
+        cracks,
+        lengths: &smooth,
+        arrest_m: arrest,
+        layer,
+        opts,
+        thickness_m: t,
+    };
     let mut offsets: Vec<OffsetSets> = snaps
         .iter()
         .zip(&track_ids)
         .enumerate()
-        .map(|(k, (snap, ids))| sets_at(snap, ids, &smooth, k, arrest, cracks, layer, opts, t))
+        .map(|(k, (snap, ids))| sets_at(&ctx, snap, ids, k))
         .collect();
     for (k, o) in offsets.iter_mut().enumerate() {
         o.intact_fraction = intact[k];
@@ -598,19 +606,35 @@ pub fn intact_fractions(
         .collect()
 }
 
-/// Both sets at snapshot `k`, whose fractures belong to tracks `ids`.
-#[allow(clippy::too_many_arguments)]
-fn sets_at(
-    snap: &Snapshot,
-    ids: &[usize],
-    lengths: &[Vec<Option<f64>>],
-    k: usize,
-    arrest: f64,
-    cracks: &[CrackEvent],
-    layer: &Layer,
-    opts: &MeasureOptions,
-    t: f64,
-) -> OffsetSets {
+/// What [`sets_at`] needs of the whole series: the same at every snapshot.
+#[derive(Clone, Copy)]
+struct SeriesContext<'a> {
+    /// The array the snapshots' crack indices refer to.
+    cracks: &'a [CrackEvent],
+    /// Per track, its length at each offset (the rule's length, smoothed over
+    /// [`LENGTH_WINDOW`] offsets; `None` where the track was not seen) [m].
+    lengths: &'a [Vec<Option<f64>>],
+    /// A fracture that grew less than this over the last `arrest_offsets` offsets is arrested
+    /// [m].
+    arrest_m: f64,
+    /// The measured layer.
+    layer: &'a Layer,
+    /// The measurement's options.
+    opts: &'a MeasureOptions,
+    /// Layer thickness T [m].
+    thickness_m: f64,
+}
+
+/// Both sets at snapshot `k` of the series `ctx`, whose fractures belong to tracks `ids`.
+fn sets_at(ctx: &SeriesContext, snap: &Snapshot, ids: &[usize], k: usize) -> OffsetSets {
+    let SeriesContext {
+        cracks,
+        lengths,
+        arrest_m: arrest,
+        layer,
+        opts,
+        thickness_m: t,
+    } = *ctx;
     let fr = &snap.measurement.all_fractures;
     let n_pos = fr.iter().filter(|f| f.omega_deg > 0.0).count();
     let n_neg = fr.iter().filter(|f| f.omega_deg < 0.0).count();
