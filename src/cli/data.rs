@@ -14,6 +14,9 @@ use crate::dataset::{
 pub const TABLE2: &str = "datasets/dem_donze2021_table2.csv";
 /// Points the embedded DEM adds, when present.
 pub const GENERATED: &str = "datasets/dem_generated.csv";
+/// The bodies' DEM points (`scripts/bodies.sh`; issue 24), tested against the refit by the
+/// report, never fitted by default.
+pub const BODIES: &str = "datasets/dem_bodies.csv";
 /// Folder of user-digitised laboratory points (one `*.toml` sidecar per export).
 pub const DIGITISED_DIR: &str = "datasets/digitised";
 /// Laboratory points shipped from their sources (values printed in the cited papers), when

@@ -306,6 +306,7 @@ fn run_in(mut a: ReportArgs, p: &Paths, g: Global) -> Result<()> {
         print_summary(s, g)?;
     }
     write_fit_outputs(&fits, &set, p)?;
+    write_body_law_test(&a, &fits, reports, g)?;
     write_string_atomic(&reports.join("notes.md"), &notes(&set, &fits))?;
     g.info(format!(
         "wrote the fit tables, notes.md and fig8_fit.svg under {}, the fits under {}",
@@ -313,6 +314,41 @@ fn run_in(mut a: ReportArgs, p: &Paths, g: Global) -> Result<()> {
         p.fits.display()
     ));
     invert_catalogue_both(&a, &fits, reports, g)
+}
+
+/// The bodies' DEM points (when `datasets/dem_bodies.csv` exists) against the refit's
+/// prediction band: `bodies/law_test.csv` and `bodies/bodies_pi.svg` (issue 24).
+fn write_body_law_test(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) -> Result<()> {
+    let path = a.root.join(super::data::BODIES);
+    if !path.exists() {
+        return Ok(());
+    }
+    let points = load_all(std::slice::from_ref(&path))?;
+    let rows = crate::report::bodies::law_test(&points.records, f.selected.as_ref());
+    let dir = reports.join("bodies");
+    std::fs::create_dir_all(&dir)?;
+    write_string_atomic(
+        &dir.join("law_test.csv"),
+        &String::from_utf8(crate::sim::csv_table_bytes(rows.iter())?)?,
+    )?;
+    let outside = rows.iter().filter(|r| r.verdict == "outside").count();
+    let title = match &f.selected {
+        Some(s) => format!(
+            "The bodies' DEM points against the refit ({} free) and its 95 % prediction band",
+            s.free_names()
+        ),
+        None => "The bodies' DEM points (no refit passed the rule: no band)".to_string(),
+    };
+    write_string_atomic(
+        &dir.join("bodies_pi.svg"),
+        &crate::report::bodies::bodies_svg(&rows, &title)?,
+    )?;
+    g.info(format!(
+        "bodies: {} DEM point(s) from {}, {outside} outside the refit's band beyond their scatter (bodies/law_test.csv)",
+        rows.len(),
+        path.display()
+    ));
+    Ok(())
 }
 
 /// `fits/default.json` (the selected fit), the fit tables and Figure 8-b.

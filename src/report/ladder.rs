@@ -352,6 +352,38 @@ pub fn ladder_svg(
     Ok(buf)
 }
 
+/// The rungs that were run but give no point of a set (a result: no set forms there), one line
+/// per configuration and set.
+fn empty_rungs(runs: &[DemRun], configs: &[&str]) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in configs {
+        let all: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| table2_id(&r.id) == *c && r.diameters_across_t > 0.0)
+            .map(|r| (1.0 / r.diameters_across_t, 0.0))
+            .collect();
+        for (set, what) in [
+            (Set::FirstGeneration, "no stable first generation"),
+            (Set::Longer, "no mature longer set"),
+        ] {
+            let have: Vec<f64> = rungs(&points(runs, c, set, Quantity::SOverT))
+                .into_iter()
+                .map(|g| g.0)
+                .collect();
+            for (x, g) in rungs(&all) {
+                if !have.iter().any(|h| (h - x).abs() <= RUNG_TOLERANCE * x) {
+                    out.push(format!(
+                        "{c} at {:.0} diameters across T: {what} in its {} run(s)",
+                        1.0 / x,
+                        g.len()
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
 fn draw<'a>(
     buf: &'a mut String,
     runs: &[DemRun],
@@ -359,7 +391,13 @@ fn draw<'a>(
     title: &str,
 ) -> Result<(), Box<dyn std::error::Error + 'a>> {
     use plotters::prelude::*;
-    let root = SVGBackend::with_string(buf, (1000, 820)).into_drawing_area();
+    let n_empty = empty_rungs(runs, &{
+        let mut c: Vec<&str> = trends.iter().map(|t| t.config.as_str()).collect();
+        c.dedup();
+        c
+    })
+    .len() as u32;
+    let root = SVGBackend::with_string(buf, (1000, 820 + 18 * n_empty)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, body) = root.split_vertically(36);
     top.draw(&Text::new(
@@ -481,15 +519,21 @@ fn draw<'a>(
         legend.draw(&Text::new(c.to_string(), (x + 16, 7), f.clone()))?;
         x += 150;
     }
-    for (k, line) in [
+    let mut lines: Vec<String> = [
         "small dots: the runs (realizations); large dots: their mean at each resolution, bars ±1 sd",
         "solid line: the trend over the runs, bar at d/T = 0 its extrapolation's 95 % bootstrap interval",
         "dashed: a trend these points do not define (fewer than 3 rungs of 2 runs, or χ²/dof > 2; ladder_trends.csv)",
     ]
     .iter()
-    .enumerate()
-    {
-        legend.draw(&Text::new(line.to_string(), (14, 32 + 18 * k as i32), f.clone()))?;
+    .map(|s| s.to_string())
+    .collect();
+    lines.extend(empty_rungs(runs, &configs));
+    for (k, line) in lines.iter().enumerate() {
+        legend.draw(&Text::new(
+            line.clone(),
+            (14, 32 + 18 * k as i32),
+            f.clone(),
+        ))?;
     }
     root.present()?;
     Ok(())

@@ -1,5 +1,6 @@
 //! CSV tables and SVG figures (plotters, rendered into strings). Nothing here touches paths.
 
+pub mod bodies;
 pub mod dem;
 pub mod fig7;
 pub mod fig8;
