@@ -8,6 +8,6 @@ set -euo pipefail
 R=${RIEDEL:-riedel}
 for f in sims/materials/drift/*.toml; do
   n=$(basename "$f" .toml)
-  [ -f "sims/out/material_drift/$n/calibration.json" ] || "$R" calibrate "$f" --measure-only --out "sims/out/material_drift/$n"
+  [ -f "sims/out/material_drift/$n/calibration.json" ] || nice -n 10 "$R" calibrate "$f" --measure-only --out "sims/out/material_drift/$n" --threads 1 --quiet
 done
 python3 scripts/material_table.py sims/out/material_drift reports/dem_material/drift.csv

@@ -379,6 +379,28 @@ mod tests {
         assert!(svg.contains("europa"));
     }
 
+    /// The figure passes the referee checks with one point, and with the five bodies spread
+    /// over three decades of Π_t.
+    #[test]
+    fn the_figure_passes_the_checks_at_several_sizes() {
+        let one = law_test(&[point("europa", 2.0, 30.0, 2.5, 0.1)], None);
+        let many = law_test(
+            &[
+                point("enceladus", 0.8, 28.0, 2.2, 0.3),
+                point("europa", 2.0, 30.0, 2.5, 0.1),
+                point("ganymede", 2.5, 33.0, 2.7, 0.4),
+                point("earth", 20.0, 35.0, 4.0, 0.5),
+                point("mars", 86.0, 38.0, 3.4, 0.5),
+            ],
+            None,
+        );
+        for rows in [one, many] {
+            let svg = bodies_svg(&rows, "The bodies' DEM points").unwrap();
+            let p = crate::report::svg::figure_problems(&svg);
+            assert!(p.is_empty(), "{p:?}");
+        }
+    }
+
     #[test]
     fn the_paper_box_sits_near_one() {
         assert!((paper_pi_t(100.0) - 0.7289).abs() < 1e-3);

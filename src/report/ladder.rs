@@ -325,6 +325,37 @@ mod tests {
         assert!(!t.defined && t.why_not.contains("2 rungs"), "{t:?}");
     }
 
+    /// The figure passes the referee checks with two configurations on five rungs (one rung
+    /// without a set, named under the legend) and with one configuration on two rungs.
+    #[test]
+    fn the_figure_passes_the_checks_at_several_sizes() {
+        let mut runs: Vec<DemRun> = Vec::new();
+        for d in [5.0, 7.0, 10.0, 14.0, 20.0] {
+            for s in 0..3u64 {
+                for id in ["PSS_Tref", "TT_20"] {
+                    let mut r = run(id, d * (1.0 + 0.002 * s as f64), 1.0 + 10.0 / d, s);
+                    if d == 5.0 && id == "PSS_Tref" {
+                        r.stable = false;
+                        r.longer = None;
+                    }
+                    runs.push(r);
+                }
+            }
+        }
+        let two: Vec<DemRun> = runs
+            .iter()
+            .filter(|r| r.id == "TT_20" && r.diameters_across_t > 9.0)
+            .filter(|r| r.diameters_across_t < 15.0)
+            .cloned()
+            .collect();
+        for rs in [runs, two] {
+            let t = trends(&rs, 1);
+            let svg = ladder_svg(&rs, &t, "The resolution ladder").unwrap();
+            let p = crate::report::svg::figure_problems(&svg);
+            assert!(p.is_empty(), "{p:?}");
+        }
+    }
+
     #[test]
     fn the_bootstrap_is_reproducible_by_seed() {
         let runs: Vec<DemRun> = [5.0, 10.0, 20.0]
@@ -372,10 +403,15 @@ fn empty_rungs(runs: &[DemRun], configs: &[&str]) -> Vec<String> {
                 .collect();
             for (x, g) in rungs(&all) {
                 if !have.iter().any(|h| (h - x).abs() <= RUNG_TOLERANCE * x) {
+                    let n = g.len();
                     out.push(format!(
-                        "{c} at {:.0} diameters across T: {what} in its {} run(s)",
+                        "{c} at {:.0} diameters across T: {what} in {}",
                         1.0 / x,
-                        g.len()
+                        if n == 1 {
+                            "its one run".to_string()
+                        } else {
+                            format!("any of its {n} runs")
+                        }
                     ));
                 }
             }
