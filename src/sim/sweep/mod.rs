@@ -328,8 +328,15 @@ pub fn sweep(req: &SweepRequest) -> Result<Vec<Swept>> {
                     runs.len(),
                     r.id
                 ));
+                let mut run = rec.run;
+                // a record made before the column: the box's L/T is the config's
+                if run.box_length_over_t.is_none()
+                    && let Some(b) = &cfg.packing.shear_box
+                {
+                    run.box_length_over_t = Some(1.0 / (b.t_ref_over_length * b.thickness_k));
+                }
                 swept.push(Swept {
-                    run: rec.run,
+                    run,
                     record: Err("taken from the run's stored record".into()),
                     plan: r.clone(),
                 });
