@@ -42,6 +42,34 @@ fn every_shipped_figure_is_readable() {
     assert!(n >= 10, "only {n} figures under reports/");
 }
 
+/// The shipped figures this build draws again (`riedel report`'s, the sweeps' tables and
+/// figures taken from their records, the ladder, the bodies') pass every referee check. The top
+/// views under `*/dem_standard/` are copies from runs whose folders are gone (drawn by older
+/// builds): only readable, above.
+#[test]
+fn the_shipped_figures_this_build_draws_pass_every_check() {
+    let reports = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports");
+    let mut problems = Vec::new();
+    let mut n = 0;
+    for dir in ["", "refit", "dem_resolution", "dem_box_length", "bodies"] {
+        let Ok(entries) = std::fs::read_dir(reports.join(dir)) else {
+            continue;
+        };
+        for e in entries {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "svg") {
+                n += 1;
+                let svg = std::fs::read_to_string(&p).unwrap();
+                for q in figure_problems(&svg) {
+                    problems.push(format!("{}: {q}", p.display()));
+                }
+            }
+        }
+    }
+    assert!(n >= 10, "only {n} figures");
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
 #[test]
 fn the_check_finds_an_overlap_and_a_text_off_the_canvas() {
     let svg = "<svg width=\"200\" height=\"100\" viewBox=\"0 0 200 100\">\n\
