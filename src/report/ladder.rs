@@ -243,131 +243,6 @@ pub fn trends(runs: &[DemRun], seed: u64) -> Vec<Trend> {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::dataset::Mode;
-    use crate::report::dem::LongerSet;
-
-    fn run(id: &str, d: f64, st: f64, seed: u64) -> DemRun {
-        DemRun {
-            id: id.into(),
-            seed: Some(seed),
-            realizations: 1,
-            stable_realizations: 1,
-            mode: Mode::Pss,
-            theta_deg: 0.0,
-            thickness_k: Some(1.0),
-            thickness_m: 100.0,
-            diameters_across_t: d,
-            box_length_over_t: None,
-            body: None,
-            particles: 1000,
-            offset_over_t: 0.005,
-            omega_deg: Some(35.0),
-            omega_sd_deg: None,
-            s_over_t: Some(st),
-            s_over_t_sd: None,
-            n_fractures: 5,
-            stable: true,
-            wall_s: 0.0,
-            longer: Some(LongerSet {
-                omega_deg: 35.0,
-                omega_sd_deg: None,
-                s_over_t: st,
-                s_over_t_sd: None,
-                n_fractures: 4,
-                offset_over_t: 0.01,
-                realizations: 1,
-                intact_fraction: None,
-            }),
-        }
-    }
-
-    /// S/T = 1 + 10·(d/T) with a small alternating scatter, four realizations a rung whose d/T
-    /// differ by up to 1 % (grouped into one rung each): the intercept comes back as 1 within
-    /// its interval, the trend is defined; a rung pushed off the line makes it undefined.
-    #[test]
-    fn a_linear_ladder_extrapolates_and_a_kinked_one_does_not() {
-        let mut runs = Vec::new();
-        for (k, d) in [5.0, 7.0, 10.0, 14.0, 20.0].iter().enumerate() {
-            for s in 0..4u64 {
-                let e = if s % 2 == 0 { 0.02 } else { -0.02 } * (1.0 + k as f64 * 0.1);
-                let id = if *d == 10.0 {
-                    "PSS_Tref".to_string()
-                } else {
-                    format!("PSS_Tref_d{d}")
-                };
-                // each packing has its own mean radius: its d/T is a little off the rung's
-                let d_real = d * (1.0 + 0.003 * s as f64);
-                runs.push(run(&id, d_real, 1.0 + 10.0 / d + e, s));
-            }
-        }
-        let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
-        assert_eq!((t.n_rungs, t.n_runs), (5, 20));
-        assert!(t.defined, "{t:?}");
-        assert!((t.slope - 10.0).abs() < 0.2, "{t:?}");
-        assert!(t.intercept_lo < 1.0 && 1.0 < t.intercept_hi, "{t:?}");
-        for r in runs
-            .iter_mut()
-            .filter(|r| (r.diameters_across_t - 14.0).abs() < 0.5)
-        {
-            r.longer.as_mut().unwrap().s_over_t += 0.5;
-        }
-        let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
-        assert!(!t.defined && t.why_not.contains("χ²/dof"), "{t:?}");
-        // two rungs define nothing
-        let two: Vec<DemRun> = runs
-            .into_iter()
-            .filter(|r| r.diameters_across_t < 7.5)
-            .collect();
-        let t = trend(&two, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
-        assert!(!t.defined && t.why_not.contains("2 rungs"), "{t:?}");
-    }
-
-    /// The figure passes the referee checks with two configurations on five rungs (one rung
-    /// without a set, named under the legend) and with one configuration on two rungs.
-    #[test]
-    fn the_figure_passes_the_checks_at_several_sizes() {
-        let mut runs: Vec<DemRun> = Vec::new();
-        for d in [5.0, 7.0, 10.0, 14.0, 20.0] {
-            for s in 0..3u64 {
-                for id in ["PSS_Tref", "TT_20"] {
-                    let mut r = run(id, d * (1.0 + 0.002 * s as f64), 1.0 + 10.0 / d, s);
-                    if d == 5.0 && id == "PSS_Tref" {
-                        r.stable = false;
-                        r.longer = None;
-                    }
-                    runs.push(r);
-                }
-            }
-        }
-        let two: Vec<DemRun> = runs
-            .iter()
-            .filter(|r| r.id == "TT_20" && r.diameters_across_t > 9.0)
-            .filter(|r| r.diameters_across_t < 15.0)
-            .cloned()
-            .collect();
-        for rs in [runs, two] {
-            let t = trends(&rs, 1);
-            let svg = ladder_svg(&rs, &t, "The resolution ladder").unwrap();
-            let p = crate::report::svg::figure_problems(&svg);
-            assert!(p.is_empty(), "{p:?}");
-        }
-    }
-
-    #[test]
-    fn the_bootstrap_is_reproducible_by_seed() {
-        let runs: Vec<DemRun> = [5.0, 10.0, 20.0]
-            .iter()
-            .flat_map(|d| (0..3).map(move |s| run("TT_20", *d, 2.0 + 0.1 * s as f64, s)))
-            .collect();
-        let a = trend(&runs, "TT_20", Set::FirstGeneration, Quantity::SOverT, 7).unwrap();
-        let b = trend(&runs, "TT_20", Set::FirstGeneration, Quantity::SOverT, 7).unwrap();
-        assert_eq!(a, b);
-    }
-}
-
 /// `ladder.svg`: four panels — the first generation's ω (a) and S/T (b), the longer set's ω (c)
 /// and S/T (d) — against d/T, one colour per configuration: every run (small dots), the rung
 /// means with ±1 sd, the trend over the runs and, where the points define it, the
@@ -547,6 +422,20 @@ fn draw<'a>(
             }
         }
     }
+    draw_legend(&legend, runs, &configs, &palette)?;
+    root.present()?;
+    Ok(())
+}
+
+/// The legend under the panels: one entry per configuration, what the marks mean, and the rungs
+/// that give no set.
+fn draw_legend<'a, DB: plotters::prelude::DrawingBackend + 'a>(
+    legend: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    runs: &[DemRun],
+    configs: &[&str],
+    palette: &[plotters::style::RGBColor],
+) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    use plotters::prelude::*;
     let f = ("sans-serif", 13).into_font();
     let mut x = 14;
     for (ci, c) in configs.iter().enumerate() {
@@ -563,7 +452,7 @@ fn draw<'a>(
     .iter()
     .map(|s| s.to_string())
     .collect();
-    lines.extend(empty_rungs(runs, &configs));
+    lines.extend(empty_rungs(runs, configs));
     for (k, line) in lines.iter().enumerate() {
         legend.draw(&Text::new(
             line.clone(),
@@ -571,6 +460,130 @@ fn draw<'a>(
             f.clone(),
         ))?;
     }
-    root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::Mode;
+    use crate::report::dem::LongerSet;
+
+    fn run(id: &str, d: f64, st: f64, seed: u64) -> DemRun {
+        DemRun {
+            id: id.into(),
+            seed: Some(seed),
+            realizations: 1,
+            stable_realizations: 1,
+            mode: Mode::Pss,
+            theta_deg: 0.0,
+            thickness_k: Some(1.0),
+            thickness_m: 100.0,
+            diameters_across_t: d,
+            box_length_over_t: None,
+            body: None,
+            particles: 1000,
+            offset_over_t: 0.005,
+            omega_deg: Some(35.0),
+            omega_sd_deg: None,
+            s_over_t: Some(st),
+            s_over_t_sd: None,
+            n_fractures: 5,
+            stable: true,
+            wall_s: 0.0,
+            longer: Some(LongerSet {
+                omega_deg: 35.0,
+                omega_sd_deg: None,
+                s_over_t: st,
+                s_over_t_sd: None,
+                n_fractures: 4,
+                offset_over_t: 0.01,
+                realizations: 1,
+                intact_fraction: None,
+            }),
+        }
+    }
+
+    /// S/T = 1 + 10·(d/T) with a small alternating scatter, four realizations a rung whose d/T
+    /// differ by up to 1 % (grouped into one rung each): the intercept comes back as 1 within
+    /// its interval, the trend is defined; a rung pushed off the line makes it undefined.
+    #[test]
+    fn a_linear_ladder_extrapolates_and_a_kinked_one_does_not() {
+        let mut runs = Vec::new();
+        for (k, d) in [5.0, 7.0, 10.0, 14.0, 20.0].iter().enumerate() {
+            for s in 0..4u64 {
+                let e = if s % 2 == 0 { 0.02 } else { -0.02 } * (1.0 + k as f64 * 0.1);
+                let id = if *d == 10.0 {
+                    "PSS_Tref".to_string()
+                } else {
+                    format!("PSS_Tref_d{d}")
+                };
+                // each packing has its own mean radius: its d/T is a little off the rung's
+                let d_real = d * (1.0 + 0.003 * s as f64);
+                runs.push(run(&id, d_real, 1.0 + 10.0 / d + e, s));
+            }
+        }
+        let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
+        assert_eq!((t.n_rungs, t.n_runs), (5, 20));
+        assert!(t.defined, "{t:?}");
+        assert!((t.slope - 10.0).abs() < 0.2, "{t:?}");
+        assert!(t.intercept_lo < 1.0 && 1.0 < t.intercept_hi, "{t:?}");
+        for r in runs
+            .iter_mut()
+            .filter(|r| (r.diameters_across_t - 14.0).abs() < 0.5)
+        {
+            r.longer.as_mut().unwrap().s_over_t += 0.5;
+        }
+        let t = trend(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
+        assert!(!t.defined && t.why_not.contains("χ²/dof"), "{t:?}");
+        // two rungs define nothing
+        let two: Vec<DemRun> = runs
+            .into_iter()
+            .filter(|r| r.diameters_across_t < 7.5)
+            .collect();
+        let t = trend(&two, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
+        assert!(!t.defined && t.why_not.contains("2 rungs"), "{t:?}");
+    }
+
+    /// The figure passes the referee checks with two configurations on five rungs (one rung
+    /// without a set, named under the legend) and with one configuration on two rungs.
+    #[test]
+    fn the_figure_passes_the_checks_at_several_sizes() {
+        let mut runs: Vec<DemRun> = Vec::new();
+        for d in [5.0, 7.0, 10.0, 14.0, 20.0] {
+            for s in 0..3u64 {
+                for id in ["PSS_Tref", "TT_20"] {
+                    let mut r = run(id, d * (1.0 + 0.002 * s as f64), 1.0 + 10.0 / d, s);
+                    if d == 5.0 && id == "PSS_Tref" {
+                        r.stable = false;
+                        r.longer = None;
+                    }
+                    runs.push(r);
+                }
+            }
+        }
+        let two: Vec<DemRun> = runs
+            .iter()
+            .filter(|r| r.id == "TT_20" && r.diameters_across_t > 9.0)
+            .filter(|r| r.diameters_across_t < 15.0)
+            .cloned()
+            .collect();
+        for rs in [runs, two] {
+            let t = trends(&rs, 1);
+            let svg = ladder_svg(&rs, &t, "The resolution ladder").unwrap();
+            let p = crate::report::svg::figure_problems(&svg);
+            assert!(p.is_empty(), "{p:?}");
+        }
+    }
+
+    #[test]
+    fn the_bootstrap_is_reproducible_by_seed() {
+        let runs: Vec<DemRun> = [5.0, 10.0, 20.0]
+            .iter()
+            .flat_map(|d| (0..3).map(move |s| run("TT_20", *d, 2.0 + 0.1 * s as f64, s)))
+            .collect();
+        let a = trend(&runs, "TT_20", Set::FirstGeneration, Quantity::SOverT, 7).unwrap();
+        let b = trend(&runs, "TT_20", Set::FirstGeneration, Quantity::SOverT, 7).unwrap();
+        assert_eq!(a, b);
+    }
 }
