@@ -269,7 +269,7 @@ fn draw<'a>(
         x += 120;
     }
     for (k, line) in [
-        "dots: the mean over realizations (hollow: one realization), bars ±1 sd between them",
+        "filled dots: the mean over realizations, bars ±1 sd between them; hollow: one run, bars ±1 sd over its fractures",
         "grey bars in (a): the refit's 95 % prediction band at the point's own ω (law_test.csv)",
         "shaded: Π_t of the paper's box (T = 66–200 m, ρ 2500 kg/m³, g 10 m/s², σ_t 3.43 MPa)",
     ]
