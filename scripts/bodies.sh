@@ -14,7 +14,7 @@ bodies=("$@")
 [ ${#bodies[@]} -gt 0 ] || bodies=(europa earth mars ganymede enceladus)
 for b in "${bodies[@]}"; do
   echo "== $(date -u +%FT%TZ) $b seeds $SEEDS"
-  nice -n 5 "$R" sweep sims/bodies/$b/*.toml --seeds "$SEEDS" --out sims/out/bodies \
+  nice -n ${NICE:-5} "$R" sweep sims/bodies/$b/*.toml --seeds "$SEEDS" --out sims/out/bodies \
       --reports /tmp/bodies_$b
 done
 echo "== $(date -u +%FT%TZ) done"

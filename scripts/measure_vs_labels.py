@@ -2,7 +2,7 @@
 """Issue 23 item 2: riedel's measurement (both methods, default options) against the hand labels
 of tests/fixtures/labelled/ (made without the measurement), at every labelled offset and for the
 labels' `longer` rules. Tolerances of the issue: count within ±1, ω within 3°, S within 15 %.
-Usage: RIEDEL=target/release/riedel python3 scripts/measure_vs_labels.py reports/measure_vs_labels.csv
+Usage: RIEDEL=target/release/riedel [METHODS=spectral,dbscan,segments] [EXTRA='key = value;...'] python3 scripts/measure_vs_labels.py reports/measure_vs_labels.csv
 (measure outputs go to /tmp/lab/)."""
 import json,subprocess,csv,sys,os
 R=os.environ.get('RIEDEL','riedel')
@@ -15,8 +15,9 @@ fields={
  'riedel_TT_20_d7_seed1':dict(run='tests/fixtures/labelled/riedel_TT_20_d7_seed1',offs=[0.5,1.0]),
 }
 out_csv=sys.argv[1]
-methods=['spectral','dbscan']
-extra=[]
+os.makedirs('/tmp/lab',exist_ok=True)
+methods=os.environ.get('METHODS','spectral,dbscan,segments').split(',')
+extra=[e.strip() for e in os.environ.get('EXTRA','').split(';') if e.strip()]
 for method in methods:
  for name,f in fields.items():
      lab={ (float(r['offset_m']),r['rule']):r for r in csv.DictReader(open(f'tests/fixtures/labelled/{name}/label_summary.csv'))}
@@ -39,10 +40,10 @@ for method in methods:
              if (off,rule) not in lab: continue
              L=lab[(off,rule)]
              ln,lo,ls=int(L['n_fractures']),float(L['omega_deg_mean']),float(L['spacing_m_mean'])
-             ok=(abs(n-ln)<=1, abs(om-lo)<=3, S is not None and abs(S/ls-1)<=0.15)
+             ok=(abs(n-ln)<=1, om is not None and abs(om-lo)<=3, S is not None and abs(S/ls-1)<=0.15)
              res.append(f"{rule[:12]}: n {ln} ω {lo:.1f} S {ls:.0f} {'PASS' if all(ok) else 'fail'+str([int(x) for x in ok])}")
-             rows.append(dict(field=name,offset_m=off,method=method,rule=rule,label_n=ln,label_omega_deg=lo,label_spacing_m=ls,n=n,omega_deg=round(om,2),spacing_m=None if S is None else round(S,1),count_ok=ok[0],omega_ok=ok[1],spacing_ok=ok[2],passes=all(ok)))
-         print(f"{name:28s} {off:4} got n {n} ω {om:.1f} S {S if S is None else round(S)} | "+' | '.join(res))
+             rows.append(dict(field=name,offset_m=off,method=method,rule=rule,label_n=ln,label_omega_deg=lo,label_spacing_m=ls,n=n,omega_deg=None if om is None else round(om,2),spacing_m=None if S is None else round(S,1),count_ok=ok[0],omega_ok=ok[1],spacing_ok=ok[2],passes=all(ok)))
+         print(f"{name:28s} {off:4} got n {n} ω {om if om is None else round(om,1)} S {S if S is None else round(S)} | "+' | '.join(res))
 
 with open(out_csv,'w',newline='') as fh:
     w=csv.DictWriter(fh,fieldnames=list(rows[0].keys())); w.writeheader(); w.writerows(rows)

@@ -17,7 +17,7 @@ use clap::Args;
 use super::Global;
 use crate::dem::CrackEvent;
 use crate::dem::experiment::shear_box;
-use crate::dem::measure::{BoxExtent, Layer, MeasureOptions};
+use crate::dem::measure::{BoxExtent, Layer, MeasureMethod, MeasureOptions};
 use crate::io::write_string_atomic;
 use crate::report::topview::{TopView, topview_svg};
 
@@ -69,6 +69,9 @@ pub struct MeasureArgs {
     /// A TOML file holding a `[measure]` table (default: the options in the run's summary).
     #[arg(long)]
     pub options: Option<PathBuf>,
+    /// The method (overrides the options): `spectral`, `dbscan` or `segments`.
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<MeasureMethod>,
     /// DBSCAN link distance [m] (overrides the options).
     #[arg(long)]
     pub link_m: Option<f64>,
@@ -143,6 +146,27 @@ pub fn yade_dt_s(cracks: &[CrackEvent], file: &str) -> Result<f64> {
     })
 }
 
+/// `--method`: the `[measure]` table's spelling of a method.
+fn parse_method(s: &str) -> std::result::Result<MeasureMethod, String> {
+    match s {
+        "spectral" => Ok(MeasureMethod::Spectral),
+        "dbscan" => Ok(MeasureMethod::Dbscan),
+        "segments" => Ok(MeasureMethod::Segments),
+        _ => Err(format!(
+            "unknown method `{s}`: expected spectral, dbscan or segments"
+        )),
+    }
+}
+
+/// The `[measure]` table's spelling of `m`.
+fn method_name(m: MeasureMethod) -> &'static str {
+    match m {
+        MeasureMethod::Spectral => "spectral",
+        MeasureMethod::Dbscan => "dbscan",
+        MeasureMethod::Segments => "segments",
+    }
+}
+
 fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureOptions> {
     #[derive(serde::Deserialize)]
     struct File {
@@ -167,6 +191,9 @@ fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureO
         }
         None => from_run.unwrap_or_default(),
     };
+    if let Some(m) = a.method {
+        o.method = m;
+    }
     if let Some(l) = a.link_m {
         o.link_m = Some(l);
     }
@@ -177,14 +204,15 @@ fn options(a: &MeasureArgs, from_run: Option<MeasureOptions>) -> Result<MeasureO
         o.slab_m = Some(s);
     }
     o.validate()?;
-    if o.method == crate::dem::measure::MeasureMethod::Spectral {
+    if o.method != MeasureMethod::Dbscan {
         for (given, flag) in [
             (a.link_m.is_some(), "--link-m"),
             (a.min_points.is_some(), "--min-points"),
         ] {
             if given {
                 eprintln!(
-                    "riedel: warning: {flag} is a DBSCAN setting; the method here is `spectral`, which ignores it (set `method = \"dbscan\"` in the [measure] table of --options to use it)"
+                    "riedel: warning: {flag} is a DBSCAN setting; the method here is `{}`, which ignores it (give --method dbscan to use it)",
+                    method_name(o.method)
                 );
             }
         }

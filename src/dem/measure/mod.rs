@@ -18,6 +18,8 @@
 //!   (module [`spectral`]), robust to a uniform background; the fractures are then read off the
 //!   peak's phase. See [`spectral`] for the statistic and its significance.
 //! - [`MeasureMethod::Dbscan`]: the steps below.
+//! - [`MeasureMethod::Segments`]: straight runs of cracks well above the background, taken
+//!   strongest first (module [`segments`]); its kept fractures are the longer set.
 //!
 //! [`track`] follows the fractures of a series of measurements (increasing offsets) and
 //! measures both the set of all fractures and the longer ones at each.
@@ -37,6 +39,7 @@
 //! ```
 
 pub mod dbscan;
+pub mod segments;
 pub mod spectral;
 pub mod track;
 
@@ -74,6 +77,9 @@ pub enum MeasureMethod {
     Spectral,
     /// DBSCAN clusters in (x, y) with a PCA line each (fails when the background percolates).
     Dbscan,
+    /// Continuous runs of cracks along straight strips, strongest first ([`segments`]): no
+    /// period assumed, for irregular sets.
+    Segments,
 }
 
 /// The horizontal extent of the box whose cracks are measured: its driven walls are the
@@ -159,7 +165,7 @@ impl Layer {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeasureOptions {
-    /// `"spectral"` or `"dbscan"`. Default spectral.
+    /// `"spectral"`, `"dbscan"` or `"segments"`. Default spectral.
     pub method: MeasureMethod,
     /// Depth of the top slab below the surface: cracks with z ≥ top_z − slab are used [m].
     /// Default `None` = 0.25·T.
@@ -229,6 +235,19 @@ pub struct MeasureOptions {
     /// fundamental when its power is at least this fraction of the maximum's [-], in (0, 1].
     /// Default 0.5.
     pub harmonic_ratio: f64,
+    /// Segments: width of the strips scanned [m]. Default `None` = 3 median crack sizes
+    /// (≈ 1.5 particle diameters).
+    pub segment_width_m: Option<f64>,
+    /// Segments: largest gap between successive cracks along a fracture [m]. Default `None` =
+    /// 4 median crack sizes (≈ 2 diameters).
+    pub segment_gap_m: Option<f64>,
+    /// Segments: shortest run of cracks taken as a fracture [m]; those shorter than
+    /// `min_length_m` are found (and tracked) but not kept. Default `None` = 0.3·T.
+    pub segment_min_run_m: Option<f64>,
+    /// Segments: contrast κ of a fracture over the background [-], in (0, 1): along a
+    /// fracture's strip, bins of one crack size are occupied with a frequency at least
+    /// p + κ·(1 − p), p the background's chance of occupying one. Default 0.5.
+    pub segment_contrast: f64,
 }
 
 impl Default for MeasureOptions {
@@ -257,6 +276,10 @@ impl Default for MeasureOptions {
             bin_m: None,
             max_false_alarm: 0.01,
             harmonic_ratio: 0.5,
+            segment_width_m: None,
+            segment_gap_m: None,
+            segment_min_run_m: None,
+            segment_contrast: segments::DEFAULT_CONTRAST,
         }
     }
 }
@@ -331,6 +354,22 @@ impl MeasureOptions {
         }
         if let Some(v) = self.bin_m {
             positive("measure.bin_m", v)?;
+        }
+        for (name, v) in [
+            ("measure.segment_width_m", self.segment_width_m),
+            ("measure.segment_gap_m", self.segment_gap_m),
+            ("measure.segment_min_run_m", self.segment_min_run_m),
+        ] {
+            if let Some(v) = v {
+                positive(name, v)?;
+            }
+        }
+        if !(self.segment_contrast > 0.0 && self.segment_contrast < 1.0) {
+            return Err(DemError::invalid(
+                "measure.segment_contrast",
+                self.segment_contrast,
+                "must be in (0, 1)",
+            ));
         }
         if let Some(v) = self.end_margin_m {
             non_negative("measure.end_margin_m", v)?;
@@ -627,6 +666,24 @@ pub fn measure(
         all,
     } = match opts.method {
         MeasureMethod::Dbscan => dbscan_fractures(&used, &points, opts, min_length),
+        MeasureMethod::Segments => {
+            let r = segments::run(
+                &used,
+                &points,
+                &opts.region_for(layer),
+                opts,
+                layer.thickness_m,
+                min_length,
+            );
+            Found {
+                link_m: None,
+                n_clusters: r.fractures.len(),
+                n_noise: used.len() - r.n_in_fractures,
+                fractures: r.fractures,
+                spectral: None,
+                all: r.all,
+            }
+        }
         MeasureMethod::Spectral => {
             let r = spectral::run(&used, layer, opts);
             Found {
@@ -663,7 +720,12 @@ pub fn measure(
         }
     };
     let spectral_method = opts.method == MeasureMethod::Spectral;
-    mark_longer(&mut fractures, sense, spectral_method, opts.longer_fraction);
+    // Spectral and segments keep only the longer set already: every kept fracture counts.
+    let longer_fraction = match opts.method {
+        MeasureMethod::Dbscan => opts.longer_fraction,
+        MeasureMethod::Spectral | MeasureMethod::Segments => 0.0,
+    };
+    mark_longer(&mut fractures, sense, longer_fraction);
     let (n_longer, spacings) = spacings(&fractures, spectral_method);
     let (spacing_mean_m, spacing_sd_m) = mean_sd(&spacings);
     let t = layer.thickness_m;
@@ -773,20 +835,21 @@ fn dbscan_fractures(
 }
 
 /// Mark the fractures of the spacing (`Fracture::longer`): kept, of the dominant `sense` (±1),
-/// crossing the fault and, with DBSCAN, at least `longer_fraction` of the longest such one.
+/// crossing the fault and at least `longer_fraction` of the longest such one (DBSCAN's
+/// option; 0 with the other methods).
 ///
 /// Spectral: one fracture per period of the peak, so arrested short fractures between the
 /// long ones are not among them and every kept fracture of the sense counts; its cluster id
 /// is its period index, and a spacing is Δy over the periods it spans (a missing fracture
-/// does not double it). DBSCAN: the longer ones, successive differences.
-fn mark_longer(fractures: &mut [Fracture], sense: f64, spectral: bool, longer_fraction: f64) {
+/// does not double it). Segments: the kept fractures are the ones of at least `min_length_m`.
+/// DBSCAN and segments: the longer ones, successive differences.
+fn mark_longer(fractures: &mut [Fracture], sense: f64, longer_fraction: f64) {
     let same_sense = |f: &Fracture| f.kept && f.omega_deg * sense > 0.0 && f.y_at_fault_m.is_some();
     let longest = fractures
         .iter()
         .filter(|f| same_sense(f))
         .map(|f| f.length_m)
         .fold(0.0, f64::max);
-    let longer_fraction = if spectral { 0.0 } else { longer_fraction };
     for f in fractures.iter_mut() {
         f.longer = same_sense(f) && f.length_m >= longer_fraction * longest;
     }
@@ -1025,7 +1088,7 @@ pub fn measure_stability(
     // (link, slab, band) factors
     let settings: Vec<(f64, f64, f64)> = match base.method {
         MeasureMethod::Dbscan => factors.iter().map(|&f| (f, 1.0, 1.0)).collect(),
-        MeasureMethod::Spectral => {
+        MeasureMethod::Spectral | MeasureMethod::Segments => {
             let others = factors.iter().copied().filter(|&f| f != 1.0);
             std::iter::once((1.0, 1.0, 1.0))
                 .chain(others.clone().map(|f| (1.0, f, 1.0)))
@@ -1047,6 +1110,18 @@ pub fn measure_stability(
             let opts = match base.method {
                 MeasureMethod::Dbscan => MeasureOptions {
                     link_m: base_link.map(|l| fl * l),
+                    ..*base
+                },
+                MeasureMethod::Segments => MeasureOptions {
+                    slab_m: Some(fs * base.slab_for(layer)),
+                    band_m: Some(fb * base.band_for(layer)),
+                    // the scales follow the base selection, not each setting's median size
+                    segment_width_m: base
+                        .segment_width_m
+                        .or(size.map(|s| segments::DEFAULT_WIDTH_SIZES * s)),
+                    segment_gap_m: base
+                        .segment_gap_m
+                        .or(size.map(|s| segments::DEFAULT_GAP_SIZES * s)),
                     ..*base
                 },
                 MeasureMethod::Spectral => MeasureOptions {
