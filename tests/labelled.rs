@@ -10,7 +10,7 @@
 //! method finds 0–6 fractures fewer than the labels, an ω 1–10° lower and an S 1.3–3.0 ×
 //! theirs: it keeps one fracture per period of a regular comb, where the labelled sets are
 //! irregular; the DBSCAN method, with its default options, finds 0–2 fractures. The
-//! `segments` method (an option, tuned on these same fields) passes 1 of the 11 `longer`
+//! `segments` method (an option, tuned on these same fields) passes 2 of the 11 `longer`
 //! comparisons, with the spacing closer to the labels than the spectral method's
 //! (`segments_spacing_is_closer_to_the_labels_than_the_spectral`, which runs). So the acceptance test is `#[ignore]`d: it is the
 //! acceptance test of a measurement that finds the set, run with
@@ -184,7 +184,7 @@ fn an_unknown_method_is_refused_by_name() {
 #[test]
 fn segments_spacing_is_closer_to_the_labels_than_the_spectral() {
     // What the segments method was added for, held over the 11 labelled offsets: its median
-    // relative spacing error is below the spectral method's (measured: 0.29 against 0.75;
+    // relative spacing error is below the spectral method's (measured: 0.50 against 0.75;
     // a missing spacing counts as an error of 1), and it finds a set of ≥ 2 fractures on every
     // field at its last offset.
     let tmp = tempfile::tempdir().unwrap();

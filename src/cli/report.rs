@@ -348,6 +348,43 @@ fn write_body_law_test(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) -> R
         rows.len(),
         path.display()
     ));
+    write_self_consistent(a, &points.records, &dir, g)
+}
+
+/// The self-consistent thickness of every catalogued system whose body has DEM points at two
+/// thicknesses or more: `bodies/self_consistent.csv` (issue 24).
+fn write_self_consistent(
+    a: &ReportArgs,
+    points: &[crate::dataset::Record],
+    dir: &Path,
+    g: Global,
+) -> Result<()> {
+    let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
+    let catalogue = load_catalogue(opt_file("datasets/catalogue.csv").as_deref(), None)?;
+    let curves = crate::report::bodies::body_curves(points);
+    let rows: Vec<_> = catalogue
+        .systems
+        .iter()
+        .filter_map(|s| {
+            let c = curves.get(s.body.as_str())?;
+            crate::inversion::self_consistent::self_consistent(c, s)
+        })
+        .collect();
+    let path = dir.join("self_consistent.csv");
+    if rows.is_empty() {
+        if path.exists() {
+            std::fs::remove_file(&path)?;
+        }
+        return Ok(());
+    }
+    write_string_atomic(
+        &path,
+        &String::from_utf8(crate::sim::csv_table_bytes(rows.iter())?)?,
+    )?;
+    g.info(format!(
+        "bodies: self-consistent thickness of {} system(s) from their bodies' DEM points (bodies/self_consistent.csv)",
+        rows.len()
+    ));
     Ok(())
 }
 

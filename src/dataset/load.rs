@@ -30,6 +30,7 @@ pub const COLUMNS: &[&str] = &[
     "body_material",
     "pi_t",
     "pi_c",
+    "body_thickness_m",
 ];
 
 const REQUIRED: &[&str] = &["source", "material", "method", "mode", "omega_deg"];
@@ -305,6 +306,7 @@ fn parse_context<'c>(
         body_material: cell("body_material").map(str::to_string),
         pi_t: pos("pi_t")?,
         pi_c: pos("pi_c")?,
+        body_thickness_m: pos("body_thickness_m")?,
     })
 }
 
@@ -340,6 +342,7 @@ pub fn records_to_csv(records: &[Record]) -> String {
             r.context.body_material.clone().unwrap_or_default(),
             f(r.context.pi_t),
             f(r.context.pi_c),
+            f(r.context.body_thickness_m),
         ])
         .expect("in-memory write");
     }

@@ -160,6 +160,8 @@ pub struct Context {
     pub pi_t: Option<f64>,
     /// Π_c = ρ·g·T/UCS of the body's material [1] (the model's own is in the run's summary).
     pub pi_c: Option<f64>,
+    /// The thickness of the body's layer the run stands for (its `[body]` thickness) [m].
+    pub body_thickness_m: Option<f64>,
 }
 
 /// A set of records with the names of the files (or origins) they came from.

@@ -39,6 +39,7 @@ use crate::law::{ArctanLaw, LawError};
 pub mod band;
 pub mod catalogue;
 pub mod interval;
+pub mod self_consistent;
 
 pub use band::{Band, BandOptions, QUANTILE_LEVELS, Quantiles};
 pub use catalogue::{Body, Catalogue, Dist, IndependentEstimate, IntervalRule, Measured, System};

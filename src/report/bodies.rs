@@ -70,6 +70,29 @@ fn realizations_of(note: &str) -> usize {
         .unwrap_or(0)
 }
 
+/// Per body, its DEM points as the curve of [`crate::inversion::self_consistent`]: the rows
+/// that carry a body and the body thickness they stand for (`body_thickness_m`).
+pub fn body_curves(
+    points: &[Record],
+) -> std::collections::BTreeMap<String, Vec<crate::inversion::self_consistent::CurvePoint>> {
+    let mut out = std::collections::BTreeMap::<String, Vec<_>>::new();
+    for r in points {
+        let (Some(body), Some(t)) = (&r.context.body, r.context.body_thickness_m) else {
+            continue;
+        };
+        out.entry(body.clone())
+            .or_default()
+            .push(crate::inversion::self_consistent::CurvePoint {
+                thickness_m: t,
+                s_over_t: r.s_over_t,
+                s_over_t_sd: r.s_over_t_sd.unwrap_or(0.0),
+                omega_deg: r.omega.to_degrees(),
+                realizations: realizations_of(&r.note),
+            });
+    }
+    out
+}
+
 /// Linear interpolation of the refit's prediction band at `omega_deg`; `None` outside its
 /// grid or without a bootstrap.
 pub fn band_at(fit: &FitResult, omega_deg: f64) -> Option<(f64, f64, f64)> {
