@@ -51,7 +51,18 @@ fn the_shipped_figures_this_build_draws_pass_every_check() {
     let reports = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports");
     let mut problems = Vec::new();
     let mut n = 0;
-    for dir in ["", "refit", "dem_resolution", "dem_box_length", "bodies"] {
+    for dir in [
+        "",
+        "refit",
+        "dem_resolution",
+        "dem_box_length",
+        "bodies",
+        "bodies/earth",
+        "bodies/europa",
+        "bodies/ganymede",
+        "bodies/enceladus",
+        "bodies/mars",
+    ] {
         let Ok(entries) = std::fs::read_dir(reports.join(dir)) else {
             continue;
         };

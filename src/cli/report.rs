@@ -306,7 +306,7 @@ fn run_in(mut a: ReportArgs, p: &Paths, g: Global) -> Result<()> {
         print_summary(s, g)?;
     }
     write_fit_outputs(&fits, &set, p)?;
-    write_body_law_test(&a, &fits, reports, g)?;
+    write_body_law_test(&a, &fits, &set, reports, g)?;
     write_string_atomic(&reports.join("notes.md"), &notes(&set, &fits))?;
     g.info(format!(
         "wrote the fit tables, notes.md and fig8_fit.svg under {}, the fits under {}",
@@ -318,7 +318,13 @@ fn run_in(mut a: ReportArgs, p: &Paths, g: Global) -> Result<()> {
 
 /// The bodies' DEM points (when `datasets/dem_bodies.csv` exists) against the refit's
 /// prediction band: `bodies/law_test.csv` and `bodies/bodies_pi.svg` (issue 24).
-fn write_body_law_test(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) -> Result<()> {
+fn write_body_law_test(
+    a: &ReportArgs,
+    f: &Fits,
+    set: &EchelonSet,
+    reports: &Path,
+    g: Global,
+) -> Result<()> {
     let path = a.root.join(super::data::BODIES);
     if !path.exists() {
         return Ok(());
@@ -348,7 +354,48 @@ fn write_body_law_test(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) -> R
         rows.len(),
         path.display()
     ));
+    write_body_fig8(&points.records, f, set, &dir)?;
     write_self_consistent(a, &points.records, &dir, g)
+}
+
+/// Figure 8 per body: the refit's data and its bands, with the body's own DEM points beside
+/// them (`bodies/<body>/fig8.svg`).
+fn write_body_fig8(
+    points: &[crate::dataset::Record],
+    f: &Fits,
+    set: &EchelonSet,
+    dir: &Path,
+) -> Result<()> {
+    let mut bodies: Vec<&str> = points
+        .iter()
+        .filter_map(|r| r.context.body.as_deref())
+        .collect();
+    bodies.sort_unstable();
+    bodies.dedup();
+    for body in bodies {
+        let mut with = set.clone();
+        with.records.extend(
+            points
+                .iter()
+                .filter(|r| r.context.body.as_deref() == Some(body))
+                .map(|r| crate::dataset::Record {
+                    source: format!("riedel_dem_body_{body}"),
+                    ..r.clone()
+                }),
+        );
+        let name = crate::report::fig8::capitalised(body);
+        let title = format!(
+            "Equation 8 on {name}: the refit's data and bands, and {name}'s own DEM boxes (longer set)"
+        );
+        let notes = vec![format!(
+            "{name}'s points: the longer set at maturity of the boxes standing for {name} at their own Π_t (bodies/law_test.csv); not fitted"
+        )];
+        let svg = fig8_svg(&with, f.selected.as_ref(), &title, &notes)?;
+        let d = dir.join(body);
+        std::fs::create_dir_all(&d)?;
+        write_string_atomic(&d.join("fig8.svg"), &svg)?;
+    }
+    Ok(())
 }
 
 /// The self-consistent thickness of every catalogued system whose body has DEM points at two

@@ -74,6 +74,9 @@ pub fn source_name(key: &str) -> String {
         "riedel_dem_quick" => return "riedel DEM, quick runs".into(),
         _ => {}
     }
+    if let Some(body) = key.strip_prefix("riedel_dem_body_") {
+        return format!("riedel DEM, {}'s boxes", capitalised(body));
+    }
     let k = key.trim();
     let alpha: String = k.chars().take_while(|c| c.is_alphabetic()).collect();
     let rest = &k[alpha.len()..];
@@ -93,6 +96,14 @@ pub fn source_name(key: &str) -> String {
     } else {
         format!("{name} {year} {tail}")
     }
+}
+
+/// `europa` → `Europa`.
+pub fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
 }
 
 /// Lower-case letters and digits only, for loose comparisons of names.
