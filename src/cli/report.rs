@@ -187,7 +187,12 @@ fn refit(set: &EchelonSet, a: &ReportArgs, boot: &BootstrapOptions, g: Global) -
         .ok();
     let generated = a.root.join(super::data::GENERATED);
     let (with_dem, dem_weighted) = if generated.exists() {
-        let dem = load_all(std::slice::from_ref(&generated))?;
+        let mut dem = load_all(std::slice::from_ref(&generated))?;
+        // named as in the project (datasets/…), whatever --root: the outputs do not depend on it
+        let shown = generated.display().to_string();
+        for o in &mut dem.origins {
+            *o = o.replacen(&shown, super::data::GENERATED, 1);
+        }
         let mut both = set.clone();
         both.extend(dem.clone());
         let sel = with_threads(a.threads, || select_form(&both, &base, boot, g))?;
