@@ -31,6 +31,7 @@ pub const COLUMNS: &[&str] = &[
     "pi_t",
     "pi_c",
     "body_thickness_m",
+    "realizations",
 ];
 
 const REQUIRED: &[&str] = &["source", "material", "method", "mode", "omega_deg"];
@@ -307,6 +308,15 @@ fn parse_context<'c>(
         pi_t: pos("pi_t")?,
         pi_c: pos("pi_c")?,
         body_thickness_m: pos("body_thickness_m")?,
+        realizations: cell("realizations")
+            .map(|r| {
+                r.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| ctx.bad("realizations", r, "must be a whole number >= 1"))
+            })
+            .transpose()?,
     })
 }
 
@@ -343,6 +353,10 @@ pub fn records_to_csv(records: &[Record]) -> String {
             f(r.context.pi_t),
             f(r.context.pi_c),
             f(r.context.body_thickness_m),
+            r.context
+                .realizations
+                .map(|n| n.to_string())
+                .unwrap_or_default(),
         ])
         .expect("in-memory write");
     }

@@ -162,6 +162,9 @@ pub struct Context {
     pub pi_c: Option<f64>,
     /// The thickness of the body's layer the run stands for (its `[body]` thickness) [m].
     pub body_thickness_m: Option<f64>,
+    /// The runs (realizations) the row's mean and sd are over [-]; `None` for a row that is
+    /// not a DEM mean (or was written before the column).
+    pub realizations: Option<usize>,
 }
 
 /// A set of records with the names of the files (or origins) they came from.

@@ -61,6 +61,14 @@ pub struct LawTestRow {
     pub verdict: String,
 }
 
+/// The runs a row's mean is over: its `realizations` column, else (rows written before the
+/// column) the count in its note.
+fn realizations(r: &Record) -> usize {
+    r.context
+        .realizations
+        .unwrap_or_else(|| realizations_of(&r.note))
+}
+
 /// Realizations in a sweep row's note ("… 4 realizations (seeds 1,2,3,4) …"); 0 when absent.
 fn realizations_of(note: &str) -> usize {
     note.split(" realizations")
@@ -87,7 +95,7 @@ pub fn body_curves(
                 s_over_t: r.s_over_t,
                 s_over_t_sd: r.s_over_t_sd.unwrap_or(0.0),
                 omega_deg: r.omega.to_degrees(),
-                realizations: realizations_of(&r.note),
+                realizations: realizations(r),
             });
     }
     out
@@ -139,7 +147,7 @@ pub fn law_test(points: &[Record], refit: Option<&FitResult>) -> Vec<LawTestRow>
                 material: c.body_material.clone().unwrap_or_default(),
                 pi_t: c.pi_t.unwrap_or(f64::NAN),
                 pi_c: c.pi_c.unwrap_or(f64::NAN),
-                realizations: realizations_of(&r.note),
+                realizations: realizations(r),
                 omega_deg,
                 omega_sd_deg: r.omega_sd.map(f64::to_degrees),
                 s_over_t: r.s_over_t,

@@ -189,6 +189,7 @@ pub fn run_context(sum: &ShearBoxSummary) -> crate::dataset::Context {
         pi_t: sum.body.as_ref().map(|b| b.pi_t),
         pi_c: sum.body.as_ref().map(|b| b.pi_c),
         body_thickness_m: sum.body.as_ref().map(|b| b.thickness_m),
+        realizations: Some(1),
     }
 }
 

@@ -487,6 +487,7 @@ pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, Str
             pi_t: mean.body.as_ref().map(|b| b.pi_t),
             pi_c: mean.body.as_ref().map(|b| b.pi_c),
             body_thickness_m: mean.body.as_ref().map(|b| b.thickness_m),
+            realizations: Some(l.realizations),
         },
     })
 }
