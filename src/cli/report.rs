@@ -360,7 +360,149 @@ fn write_body_law_test(
         path.display()
     ));
     write_body_fig8(&points.records, f, set, &dir)?;
+    write_body_laws(a, f, &points.records, &rows, &dir, g)?;
     write_self_consistent(a, &points.records, &dir, g)
+}
+
+/// A body law where a body's points leave the refit's band beyond their scatter (issue 24): the
+/// main refit's form (its free parameters, from its values) refitted on the body's points with
+/// the same bootstrap, and, when it passes the reliability rule, the body's catalogue systems
+/// inverted with it: `bodies/<body>/body_law.json`, `thickness.csv`, `thickness_bands.svg` (the
+/// paper's printed range beside each; the main refit's inversion is `refit/thickness.csv`);
+/// `bodies/body_laws.csv` says for every body what was done and why.
+fn write_body_laws(
+    a: &ReportArgs,
+    f: &Fits,
+    points: &[crate::dataset::Record],
+    rows: &[crate::report::bodies::LawTestRow],
+    dir: &Path,
+    g: Global,
+) -> Result<()> {
+    let Some(main) = &f.selected else {
+        return Ok(());
+    };
+    let mut bodies: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
+    bodies.sort_unstable();
+    bodies.dedup();
+    let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
+    let catalogue = load_catalogue(opt_file("datasets/catalogue.csv").as_deref(), None)?;
+    let mut table = String::from("body,points,outside,body_law,reason\n");
+    for body in bodies {
+        let n = rows.iter().filter(|r| r.body == body).count();
+        let outside = rows
+            .iter()
+            .filter(|r| r.body == body && r.verdict == "outside")
+            .count();
+        let d = dir.join(body);
+        let stale = [
+            "body_law.json",
+            "thickness.csv",
+            "thickness_estimates.csv",
+            "table3_reproduction.csv",
+            "thickness_bands.svg",
+        ];
+        let (law, reason) = if outside == 0 {
+            (
+                None,
+                "no point outside the refit's band beyond its scatter".to_string(),
+            )
+        } else {
+            body_law(a, main, points, body, outside, g)?
+        };
+        let Some(fit) = law else {
+            let _ = writeln!(table, "{body},{n},{outside},none,\"{reason}\"");
+            for s in stale {
+                let p = d.join(s);
+                if p.exists() {
+                    std::fs::remove_file(&p)?;
+                }
+            }
+            continue;
+        };
+        std::fs::create_dir_all(&d)?;
+        write_fit(&fit, &d.join("body_law.json"))?;
+        let systems: Vec<_> = catalogue
+            .systems
+            .iter()
+            .filter(|s| s.body.as_str() == body)
+            .cloned()
+            .collect();
+        let sub = crate::inversion::Catalogue { systems };
+        let band = BandOptions::new(a.samples, a.seed)?;
+        let law = LawSource::from_fit(&fit, format!("bodies/{body}/body_law.json"))?;
+        let mut results = Vec::new();
+        for r in with_threads(a.threads, || invert_each(&sub, &law, &band))? {
+            match r {
+                Ok(x) => results.push(x),
+                Err(e) => g.info(format!("{body}: {e}")),
+            }
+        }
+        write_invert_outputs(&results, &d)?;
+        let _ = writeln!(
+            table,
+            "{body},{n},{outside},{},\"{reason}\"",
+            format_args!(
+                "{} free: a {:.4} b {:.4} c {:.4} d {:.4}",
+                fit.free_names(),
+                fit.params.a,
+                fit.params.b,
+                fit.params.c,
+                fit.params.d
+            )
+        );
+        g.info(format!(
+            "bodies: {body}'s own law ({reason}); its systems inverted with it (bodies/{body}/thickness.csv)"
+        ));
+    }
+    write_string_atomic(&dir.join("body_laws.csv"), &table)?;
+    Ok(())
+}
+
+/// The main refit's form fitted on one body's DEM points with the report's bootstrap; `None`
+/// with the reason when it cannot be fitted or fails the reliability rule.
+fn body_law(
+    a: &ReportArgs,
+    main: &FitResult,
+    points: &[crate::dataset::Record],
+    body: &str,
+    outside: usize,
+    g: Global,
+) -> Result<(Option<FitResult>, String)> {
+    let set = EchelonSet {
+        records: points
+            .iter()
+            .filter(|r| r.context.body.as_deref() == Some(body))
+            .cloned()
+            .collect(),
+        origins: vec![format!("datasets/dem_bodies.csv ({body})")],
+    };
+    let o = FitOptions {
+        start: main.params,
+        free: [main.free.a, main.free.b, main.free.c, main.free.d],
+        ..Default::default()
+    };
+    let boot = BootstrapOptions {
+        replicates: a.bootstrap,
+        seed: a.seed,
+        ..Default::default()
+    };
+    let fit = match with_threads(a.threads, || fit_with_bootstrap(&set, &o, &boot, g))? {
+        Ok(x) => x,
+        Err(e) => return Ok((None, format!("the body law could not be fitted: {e:#}"))),
+    };
+    Ok(match fit.reliability().reason {
+        Some(r) => (
+            None,
+            format!("the body law fails the reliability rule: {r}"),
+        ),
+        None => (
+            Some(fit),
+            format!(
+                "{outside} of its {} points outside the refit's band beyond their scatter",
+                set.len()
+            ),
+        ),
+    })
 }
 
 /// Figure 8 per body: the refit's data and its bands, with the body's own DEM points beside

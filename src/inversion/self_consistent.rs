@@ -9,9 +9,10 @@
 //! S_DEM(T)   = T · (S/T)(T)        the spacing the DEM predicts on the body at thickness T [m]
 //! interval   { T in [T_1, T_n] : S_lo ≤ S_DEM(T) ≤ S_hi }   (the observed spacing range)
 //! envelope   the same with (S/T)(T) ± sd(T): the interval widened by the realization scatter
-//! ω check    the DEM's ω over the interval (the envelope when the interval is empty) against
-//!            the observed ω range: the points are pure strike-slip boxes, so a system whose
-//!            ω they do not reproduce is not described by them, whatever its S
+//! ω check    the DEM's ω ± its realization sd over the interval (the envelope when the
+//!            interval is empty) against the observed ω range: the points are pure strike-slip
+//!            boxes, so a system whose ω they do not reproduce is not described by them,
+//!            whatever its S
 //! ```
 //! Evaluated on a grid of 2001 thicknesses over [T_1, T_n]; an end of the interval on T_1 or
 //! T_n is flagged (the interval may reach beyond the points). No law is involved: where the
@@ -35,6 +36,8 @@ pub struct CurvePoint {
     pub s_over_t_sd: f64,
     /// ω of the longer set [deg].
     pub omega_deg: f64,
+    /// Its sd between realizations (0 when not given) [deg].
+    pub omega_sd_deg: f64,
     /// Realizations the point is the mean of [-].
     pub realizations: usize,
 }
@@ -78,7 +81,11 @@ pub struct SelfConsistent {
     pub dem_omega_lo_deg: Option<f64>,
     /// The DEM's ω, upper end [deg].
     pub dem_omega_hi_deg: Option<f64>,
-    /// The DEM's ω range meets the observed one.
+    /// The DEM's ω − sd, lowest over the same thicknesses [deg].
+    pub dem_omega_lo_1sd_deg: Option<f64>,
+    /// The DEM's ω + sd, highest [deg].
+    pub dem_omega_hi_1sd_deg: Option<f64>,
+    /// The DEM's ω ± sd range meets the observed one.
     pub omega_agrees: bool,
     /// In words: `S and ω reproduced`, `S reproduced, ω not`, `S only within 1 sd…`, `no T`.
     pub verdict: String,
@@ -134,12 +141,17 @@ pub fn self_consistent(curve: &[CurvePoint], system: &System) -> Option<SelfCons
     };
     let (t_lo, t_hi) = range(&mid);
     let (e_lo, e_hi) = range(&env);
-    let omegas: Vec<f64> = (if mid.is_empty() { &env } else { &mid })
-        .iter()
-        .map(|&t| at(&c, t, |p| p.omega_deg).unwrap())
-        .collect();
-    let (dw_lo, dw_hi) = range(&omegas);
-    let omega_agrees = matches!((dw_lo, dw_hi), (Some(a), Some(b)) if a <= w_hi && b >= w_lo);
+    let ts = if mid.is_empty() { &env } else { &mid };
+    let omega = |k: f64| -> Vec<f64> {
+        ts.iter()
+            .map(|&t| {
+                at(&c, t, |p| p.omega_deg).unwrap() + k * at(&c, t, |p| p.omega_sd_deg).unwrap()
+            })
+            .collect()
+    };
+    let (dw_lo, dw_hi) = range(&omega(0.0));
+    let (sd_lo, sd_hi) = (range(&omega(-1.0)).0, range(&omega(1.0)).1);
+    let omega_agrees = matches!((sd_lo, sd_hi), (Some(a), Some(b)) if a <= w_hi && b >= w_lo);
     let verdict = match (t_lo.is_some(), e_lo.is_some(), omega_agrees) {
         (true, _, true) => "S and ω reproduced",
         (true, _, false) => "S reproduced, ω not",
@@ -166,6 +178,8 @@ pub fn self_consistent(curve: &[CurvePoint], system: &System) -> Option<SelfCons
         hi_at_edge: e_hi == Some(t1),
         dem_omega_lo_deg: dw_lo,
         dem_omega_hi_deg: dw_hi,
+        dem_omega_lo_1sd_deg: sd_lo,
+        dem_omega_hi_1sd_deg: sd_hi,
         omega_agrees,
         verdict: verdict.to_string(),
     })
@@ -182,6 +196,7 @@ mod tests {
             s_over_t: st,
             s_over_t_sd: sd,
             omega_deg: w,
+            omega_sd_deg: 0.0,
             realizations: 4,
         }
     }
@@ -227,6 +242,17 @@ mod tests {
         let r = self_consistent(&c, &europa()).unwrap();
         assert!(!r.omega_agrees);
         assert_eq!(r.verdict, "S reproduced, ω not");
+        // … unless its realization sd reaches the observed range (35 − 11 = 24° ≤ 25°)
+        let wide: Vec<CurvePoint> = c
+            .iter()
+            .map(|p| CurvePoint {
+                omega_sd_deg: 11.0,
+                ..*p
+            })
+            .collect();
+        let r = self_consistent(&wide, &europa()).unwrap();
+        assert!(r.omega_agrees, "{r:?}");
+        assert_eq!(r.verdict, "S and ω reproduced");
         assert!(self_consistent(&c[..1], &europa()).is_none());
     }
 

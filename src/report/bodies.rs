@@ -95,6 +95,7 @@ pub fn body_curves(
                 s_over_t: r.s_over_t,
                 s_over_t_sd: r.s_over_t_sd.unwrap_or(0.0),
                 omega_deg: r.omega.to_degrees(),
+                omega_sd_deg: r.omega_sd.map_or(0.0, f64::to_degrees),
                 realizations: realizations(r),
             });
     }
