@@ -364,6 +364,10 @@ fn write_body_law_test(
     write_self_consistent(a, &points.records, &dir, g)
 }
 
+/// The fewest DEM points (thicknesses) a body law is fitted to [-]: one free parameter and a
+/// bootstrap over the points need more than one or two.
+const MIN_BODY_LAW_POINTS: usize = 3;
+
 /// A body law where a body's points leave the refit's band beyond their scatter (issue 24): the
 /// main refit's form (its free parameters, from its values) refitted on the body's points with
 /// the same bootstrap, and, when it passes the reliability rule, the body's catalogue systems
@@ -405,6 +409,13 @@ fn write_body_laws(
             (
                 None,
                 "no point outside the refit's band beyond its scatter".to_string(),
+            )
+        } else if n < MIN_BODY_LAW_POINTS {
+            (
+                None,
+                format!(
+                    "{outside} of {n} point(s) outside the band, but a body law needs {MIN_BODY_LAW_POINTS} points or more"
+                ),
             )
         } else {
             body_law(a, main, points, body, outside, g)?
