@@ -655,7 +655,8 @@ impl Placer {
                     });
                 if !ambiguous
                     && r.inside(&self.bounds, 0.0)
-                    && !self.taken.iter().any(|t| t.overlaps(&r, 0.0))
+                    // 1 px clear: the drawn label sits at its rounded anchor
+                    && !self.taken.iter().any(|t| t.overlaps(&r, -1.0))
                 {
                     self.taken.push(r);
                     return p;
