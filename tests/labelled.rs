@@ -225,22 +225,9 @@ fn the_measurement_finds_the_labelled_set() {
     for f in fields() {
         let dir = root().join("tests/fixtures/labelled").join(f.labels);
         for &o in f.offsets_m {
-            let out = tmp.path().join(format!("{}_{o}", f.labels));
-            let mut args: Vec<String> = f.args.clone();
-            args.extend([
-                format!("--at-offset-m={o}"),
-                "--out".into(),
-                out.display().to_string(),
-            ]);
-            let a: Vec<&str> = args.iter().map(String::as_str).collect();
-            ok(riedel(&root(), &a));
-            let m: serde_json::Value =
-                serde_json::from_str(&std::fs::read_to_string(out.join("measure.json")).unwrap())
-                    .unwrap();
-            let m = &m["measurement"];
-            let n = m["n_fractures"].as_i64().unwrap_or(0);
-            let w = m["omega_mean_deg"].as_f64().unwrap_or(f64::NAN);
-            let s = m["spacing_mean_m"].as_f64().unwrap_or(f64::NAN);
+            // the default method: what every DEM point of the datasets is measured with
+            let (n, w, s) = measured(&f, o, "spectral", tmp.path());
+            let (w, s) = (w.unwrap_or(f64::NAN), s.unwrap_or(f64::NAN));
             let (ln, lw, ls) = label(&dir, o);
             let passes = (n - ln).abs() <= COUNT_TOL
                 && (w - lw).abs() <= OMEGA_TOL_DEG

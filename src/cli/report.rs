@@ -360,8 +360,10 @@ fn write_body_law_test(
         path.display()
     ));
     write_body_fig8(&points.records, f, set, &dir)?;
-    write_body_laws(a, f, &points.records, &rows, &dir, g)?;
-    write_self_consistent(a, &points.records, &dir, g)
+    let catalogue = a.root.join("datasets/catalogue.csv");
+    let catalogue = load_catalogue(Some(catalogue.as_path()).filter(|p| p.exists()), None)?;
+    write_body_laws(a, f, &catalogue, &points.records, &rows, &dir, g)?;
+    write_self_consistent(&catalogue, &points.records, &dir, g)
 }
 
 /// The fewest DEM points (thicknesses) a body law is fitted to [-]: one free parameter and a
@@ -377,6 +379,7 @@ const MIN_BODY_LAW_POINTS: usize = 3;
 fn write_body_laws(
     a: &ReportArgs,
     f: &Fits,
+    catalogue: &crate::inversion::Catalogue,
     points: &[crate::dataset::Record],
     rows: &[crate::report::bodies::LawTestRow],
     dir: &Path,
@@ -388,8 +391,6 @@ fn write_body_laws(
     let mut bodies: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
     bodies.sort_unstable();
     bodies.dedup();
-    let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
-    let catalogue = load_catalogue(opt_file("datasets/catalogue.csv").as_deref(), None)?;
     let mut table = String::from("body,points,outside,body_law,reason\n");
     for body in bodies {
         let n = rows.iter().filter(|r| r.body == body).count();
@@ -559,13 +560,11 @@ fn write_body_fig8(
 /// The self-consistent thickness of every catalogued system whose body has DEM points at two
 /// thicknesses or more: `bodies/self_consistent.csv` (issue 24).
 fn write_self_consistent(
-    a: &ReportArgs,
+    catalogue: &crate::inversion::Catalogue,
     points: &[crate::dataset::Record],
     dir: &Path,
     g: Global,
 ) -> Result<()> {
-    let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
-    let catalogue = load_catalogue(opt_file("datasets/catalogue.csv").as_deref(), None)?;
     let curves = crate::report::bodies::body_curves(points);
     let rows: Vec<_> = catalogue
         .systems
