@@ -54,7 +54,6 @@ fn leftovers(dir: &Path) -> Vec<String> {
 /// Kill `args` (run in a copy of `base`'s state `old`) at `n` moments spread over its
 /// uninterrupted duration (0 to 1.5 times it); after each, recover `root` and require the folders `watched` to
 /// hold exactly `old` or exactly `new` (both maps over `watched`).
-#[allow(clippy::too_many_arguments)]
 fn kill_many(
     name: &str,
     setup: &dyn Fn(&Path),

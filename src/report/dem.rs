@@ -367,36 +367,46 @@ pub fn fig7_points(runs: &[DemRun], table2: &EchelonSet, nu: f64) -> Vec<Fig7Poi
     v
 }
 
+/// A one-realization run of 100 m thickness for tests: ω and S/T as given, no longer set.
+#[cfg(test)]
+pub(crate) fn sample_run(
+    id: &str,
+    mode: Mode,
+    theta: f64,
+    w: Option<f64>,
+    st: Option<f64>,
+) -> DemRun {
+    DemRun {
+        id: id.into(),
+        seed: Some(1),
+        realizations: 1,
+        stable_realizations: 1,
+        mode,
+        theta_deg: theta,
+        thickness_k: Some(1.0),
+        thickness_m: 100.0,
+        diameters_across_t: 10.0,
+        box_length_over_t: None,
+        body: None,
+        particles: 1000,
+        offset_over_t: 0.005,
+        omega_deg: w,
+        omega_sd_deg: None,
+        s_over_t: st,
+        s_over_t_sd: None,
+        n_fractures: 4,
+        stable: true,
+        wall_s: 1.0,
+        longer: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::dataset::parse_csv;
 
-    fn run(id: &str, mode: Mode, theta: f64, w: Option<f64>, st: Option<f64>) -> DemRun {
-        DemRun {
-            id: id.into(),
-            seed: Some(1),
-            realizations: 1,
-            stable_realizations: 1,
-            mode,
-            theta_deg: theta,
-            thickness_k: Some(1.0),
-            thickness_m: 100.0,
-            diameters_across_t: 10.0,
-            box_length_over_t: None,
-            body: None,
-            particles: 1000,
-            offset_over_t: 0.005,
-            omega_deg: w,
-            omega_sd_deg: None,
-            s_over_t: st,
-            s_over_t_sd: None,
-            n_fractures: 4,
-            stable: true,
-            wall_s: 1.0,
-            longer: None,
-        }
-    }
+    use super::sample_run as run;
 
     #[test]
     fn runs_are_joined_with_table2_by_id() {

@@ -430,10 +430,15 @@ fn simulate_guarded(req: &RunRequest, r: &PlannedRun) -> Result<ShearBoxSummary>
     }
 }
 
+/// Fewest longer fractures a one-realization dataset point may rest on [-]: two give one
+/// spacing, so no sd of S/T to judge the point by (a mean over realizations has its own sd).
+pub const MIN_POINT_FRACTURES: usize = 3;
+
 /// The dataset row of a config from its realizations' mean, or why there is none. The point is
 /// the **longer set at maturity** (Table 2's S is "the spacing S between the longer ones"),
 /// averaged over the realizations whose tracking found a mature longer set; it is kept when at
-/// least half of the realizations did. The first generation stays in the tables only.
+/// least half of the realizations did, and when it has a scatter: [`MIN_POINT_FRACTURES`] in a
+/// single run, or two realizations. The first generation stays in the tables only.
 pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, String> {
     let Some(l) = mean.longer else {
         return Err(format!(
@@ -445,6 +450,12 @@ pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, Str
         return Err(format!(
             "a mature longer set in only {} of {} realizations (at least half are needed)",
             l.realizations, mean.realizations
+        ));
+    }
+    if l.s_over_t_sd.is_none() || (l.realizations < 2 && l.n_fractures < MIN_POINT_FRACTURES) {
+        return Err(format!(
+            "its longer set has {} fracture(s) in {} realization(s): no scatter to judge it by (a point needs {MIN_POINT_FRACTURES} fractures in one run, or two realizations)",
+            l.n_fractures, l.realizations
         ));
     }
     let seeds = seeds
@@ -495,6 +506,39 @@ pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, Str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_point_needs_a_scatter_to_be_judged_by() {
+        use crate::dataset::Mode;
+        use crate::report::dem::sample_run;
+        let set = |n: usize, sd: Option<f64>, realizations: usize| LongerSet {
+            omega_deg: 62.0,
+            omega_sd_deg: Some(1.0),
+            s_over_t: 0.68,
+            s_over_t_sd: sd,
+            n_fractures: n,
+            offset_over_t: 0.01,
+            realizations,
+            intact_fraction: Some(0.5),
+        };
+        let mut m = sample_run("mars_T90km", Mode::Pss, 0.0, Some(60.0), Some(0.7));
+        // one run, two fractures: one spacing, no sd (the Mars 90 km row of stop 31)
+        m.longer = Some(set(2, None, 1));
+        let e = config_record(&m, &[Some(1)]).unwrap_err();
+        assert!(e.contains("2 fracture(s) in 1 realization(s)"), "{e}");
+        // an sd over two fractures' single spacing cannot exist; one given is still too few
+        m.longer = Some(set(2, Some(0.1), 1));
+        assert!(config_record(&m, &[Some(1)]).is_err());
+        m.longer = Some(set(3, Some(0.1), 1));
+        let r = config_record(&m, &[Some(1)]).unwrap();
+        assert!((r.s_over_t - 0.68).abs() < 1e-12);
+        // two realizations of two fractures each: the sd is between them
+        m.realizations = 2;
+        m.longer = Some(set(2, Some(0.1), 2));
+        assert!(config_record(&m, &[Some(1), Some(2)]).is_ok());
+        m.longer = Some(set(2, None, 2));
+        assert!(config_record(&m, &[Some(1), Some(2)]).is_err());
+    }
 
     #[test]
     fn seed_lists_expand_and_bad_ones_are_named() {
