@@ -202,32 +202,6 @@ impl EchelonSet {
     pub fn ratios(&self) -> Vec<f64> {
         self.records.iter().map(|r| r.s_over_t).collect()
     }
-
-    /// A polars DataFrame of the set under the tidy schema (angles in degrees).
-    pub fn to_dataframe(&self) -> polars::prelude::PolarsResult<polars::prelude::DataFrame> {
-        use polars::prelude::*;
-        let r = &self.records;
-        let s = |f: &dyn Fn(&Record) -> String| r.iter().map(f).collect::<Vec<_>>();
-        let o = |f: &dyn Fn(&Record) -> Option<f64>| r.iter().map(f).collect::<Vec<_>>();
-        DataFrame::new_infer_height(vec![
-            Column::new("id".into(), s(&|x| x.id.clone())),
-            Column::new("source".into(), s(&|x| x.source.clone())),
-            Column::new("material".into(), s(&|x| x.material.to_string())),
-            Column::new("method".into(), s(&|x| x.method.to_string())),
-            Column::new("mode".into(), s(&|x| x.mode.to_string())),
-            Column::new(
-                "mode_angle_deg".into(),
-                o(&|x| Some(x.mode_angle.to_degrees())),
-            ),
-            Column::new("s_over_t".into(), o(&|x| Some(x.s_over_t))),
-            Column::new("omega_deg".into(), o(&|x| Some(x.omega.to_degrees()))),
-            Column::new(
-                "omega_sd_deg".into(),
-                o(&|x| x.omega_sd.map(f64::to_degrees)),
-            ),
-            Column::new("s_over_t_sd".into(), o(&|x| x.s_over_t_sd)),
-        ])
-    }
 }
 
 /// Errors of the dataset layer; each names the origin (file), the line, the column and the value.
