@@ -11,6 +11,8 @@ fields={
  'yade_T60_d8':dict(yade='tests/fixtures/yade/cracks_shear_box.txt',top=60,T=60,box='-75,75,-300,300',sumf='tests/fixtures/yade/summary.json',offs=[0.2,0.3,0.4]),
  'yade_T100_d10_seed11':dict(yade='tests/fixtures/yade_d10/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10/summary.json',offs=[0.3,0.5]),
  'yade_T100_d10_seed12':dict(yade='tests/fixtures/yade_d10_seed12/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed12/summary.json',offs=[0.3,0.5]),
+ # held out: made and labelled after every constant of the measurement was chosen (2026-12-23)
+ 'yade_T100_d10_seed13':dict(yade='tests/fixtures/yade_d10_seed13/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed13/summary.json',offs=[0.3,0.5]),
  'riedel_PSS_Tref_d7_seed1':dict(run='tests/fixtures/labelled/riedel_PSS_Tref_d7_seed1',offs=[0.5,1.0]),
  'riedel_TT_20_d7_seed1':dict(run='tests/fixtures/labelled/riedel_TT_20_d7_seed1',offs=[0.5,1.0]),
 }

@@ -1,21 +1,23 @@
 //! The measurement against hand labels of fields it was not tuned on (issue 23, item 2).
 //!
-//! `tests/fixtures/labelled/` holds, for three Yade fields and two riedel fields, the en-echelon
+//! `tests/fixtures/labelled/` holds, for four Yade fields and two riedel fields, the en-echelon
 //! set labelled by eye without riedel's measurement (segment end points per offset, and their
 //! summary per rule). The issue's tolerances: the count within ±1, ω within 3°, S within 15 %
-//! of the labels' `longer` set, at every labelled offset.
+//! of the labels' `longer` set, at every labelled offset. One field (`yade_T100_d10_seed13`)
+//! is held out: made and labelled after every constant of the measurement was chosen.
 //!
-//! **Today the measurement does not meet them** (0 of 22 comparisons with either method;
-//! `reports/measure_vs_labels.csv`, made by `scripts/measure_vs_labels.py`): the spectral
-//! method finds 0–6 fractures fewer than the labels, an ω 1–10° lower and an S 1.3–3.0 ×
-//! theirs: it keeps one fracture per period of a regular comb, where the labelled sets are
-//! irregular; the DBSCAN method, with its default options, finds 0–2 fractures. The
-//! `segments` method (an option, tuned on these same fields) passes 2 of the 11 `longer`
-//! comparisons, with the spacing closer to the labels than the spectral method's
-//! (`segments_spacing_is_closer_to_the_labels_than_the_spectral`, which runs). So the acceptance test is `#[ignore]`d: it is the
-//! acceptance test of a measurement that finds the set, run with
-//! `cargo test --release --test labelled -- --ignored`. A test that checks only what passes
-//! today would say nothing.
+//! **Today the measurement does not meet them** (`reports/measure_vs_labels.csv`, made by
+//! `scripts/measure_vs_labels.py`): the spectral method (the default) passes 0 of the 13
+//! `longer` comparisons; it finds fewer fractures than the labels, a lower ω and an S
+//! 1.3–3.0 × theirs: it keeps one fracture per period of a regular comb, where the labelled sets
+//! are irregular. The DBSCAN method, with its default options, finds 0–2 fractures. The
+//! `segments` method (an option, tuned on the other five fields) passes 2 of 13; on the held-out
+//! field it gets the count (5 and 7 against 6 and 7) and S (+10 % at both offsets) but an ω 24°
+//! and 11° below the labels' 45–46°. Its spacing is closer to the labels than the spectral
+//! method's (`segments_spacing_is_closer_to_the_labels_than_the_spectral`, which runs). So the
+//! acceptance test is `#[ignore]`d: it is the acceptance test of a measurement that finds the
+//! set, run with `cargo test --release --test labelled -- --ignored`. A test that checks only
+//! what passes today would say nothing.
 
 mod common;
 
@@ -82,6 +84,16 @@ fn fields() -> Vec<Field> {
             labels: "yade_T100_d10_seed12",
             args: yade(
                 "tests/fixtures/yade_d10_seed12/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
+        // held out: made and labelled after the measurement's constants were chosen
+        Field {
+            labels: "yade_T100_d10_seed13",
+            args: yade(
+                "tests/fixtures/yade_d10_seed13/cracks_shear_box.txt",
                 100.0,
                 "-200,200,-400,400",
             ),
@@ -183,10 +195,10 @@ fn an_unknown_method_is_refused_by_name() {
 
 #[test]
 fn segments_spacing_is_closer_to_the_labels_than_the_spectral() {
-    // What the segments method was added for, held over the 11 labelled offsets: its median
-    // relative spacing error is below the spectral method's (measured: 0.50 against 0.75;
-    // a missing spacing counts as an error of 1), and it finds a set of ≥ 2 fractures on every
-    // field at its last offset.
+    // What the segments method was added for, held over the 13 labelled offsets: its median
+    // relative spacing error is below the spectral method's (measured: 0.44 against 0.76 with
+    // the held-out field, 0.50 against 0.75 on the 11 it was tuned on; a missing spacing counts
+    // as an error of 1), and it finds a set of ≥ 2 fractures on every field at its last offset.
     let tmp = tempfile::tempdir().unwrap();
     let mut err = std::collections::BTreeMap::<&str, Vec<f64>>::new();
     for f in fields() {
