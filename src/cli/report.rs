@@ -374,8 +374,10 @@ const MIN_BODY_LAW_POINTS: usize = 3;
 /// main refit's form (its free parameters, from its values) refitted on the body's points with
 /// the same bootstrap, and, when it passes the reliability rule, the body's catalogue systems
 /// inverted with it: `bodies/<body>/body_law.json`, `thickness.csv`, `thickness_bands.svg` (the
-/// paper's printed range beside each; the main refit's inversion is `refit/thickness.csv`);
-/// `bodies/body_laws.csv` says for every body what was done and why.
+/// paper's printed range beside each; the main refit's inversion is `refit/thickness.csv`).
+/// The same for every material that several bodies' boxes share, on their points pooled, in
+/// `bodies/<material>/` ([`crate::report::bodies::law_groups`]). `bodies/body_laws.csv` says for every body and
+/// pooled material what was done and why.
 fn write_body_laws(
     a: &ReportArgs,
     f: &Fits,
@@ -388,16 +390,16 @@ fn write_body_laws(
     let Some(main) = &f.selected else {
         return Ok(());
     };
-    let mut bodies: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
-    bodies.sort_unstable();
-    bodies.dedup();
-    let mut table = String::from("body,points,outside,body_law,reason\n");
-    for body in bodies {
-        let n = rows.iter().filter(|r| r.body == body).count();
+    let mut table = String::from("body,bodies,points,outside,body_law,reason\n");
+    for (body, members) in crate::report::bodies::law_groups(rows) {
+        let of = |b: &str| members.iter().any(|m| m == b);
+        let n = rows.iter().filter(|r| of(&r.body)).count();
         let outside = rows
             .iter()
-            .filter(|r| r.body == body && r.verdict == "outside")
+            .filter(|r| of(&r.body) && r.verdict == "outside")
             .count();
+        let body = body.as_str();
+        let who = members.join("+");
         let d = dir.join(body);
         let stale = [
             "body_law.json",
@@ -419,10 +421,10 @@ fn write_body_laws(
                 ),
             )
         } else {
-            body_law(a, main, points, body, outside, g)?
+            body_law(a, main, points, body, &members, outside, g)?
         };
         let Some(fit) = law else {
-            let _ = writeln!(table, "{body},{n},{outside},none,\"{reason}\"");
+            let _ = writeln!(table, "{body},{who},{n},{outside},none,\"{reason}\"");
             for s in stale {
                 let p = d.join(s);
                 if p.exists() {
@@ -436,7 +438,7 @@ fn write_body_laws(
         let systems: Vec<_> = catalogue
             .systems
             .iter()
-            .filter(|s| s.body.as_str() == body)
+            .filter(|s| of(s.body.as_str()))
             .cloned()
             .collect();
         let sub = crate::inversion::Catalogue { systems };
@@ -452,7 +454,7 @@ fn write_body_laws(
         write_invert_outputs(&results, &d)?;
         let _ = writeln!(
             table,
-            "{body},{n},{outside},{},\"{reason}\"",
+            "{body},{who},{n},{outside},{},\"{reason}\"",
             format_args!(
                 "{} free: a {:.4} b {:.4} c {:.4} d {:.4}",
                 fit.free_names(),
@@ -477,13 +479,19 @@ fn body_law(
     main: &FitResult,
     points: &[crate::dataset::Record],
     body: &str,
+    members: &[String],
     outside: usize,
     g: Global,
 ) -> Result<(Option<FitResult>, String)> {
     let set = EchelonSet {
         records: points
             .iter()
-            .filter(|r| r.context.body.as_deref() == Some(body))
+            .filter(|r| {
+                r.context
+                    .body
+                    .as_deref()
+                    .is_some_and(|b| members.iter().any(|m| m == b))
+            })
             .cloned()
             .collect(),
         origins: vec![format!("datasets/dem_bodies.csv ({body})")],

@@ -318,6 +318,36 @@ fn draw<'a>(
     Ok(())
 }
 
+/// The groups a body law is tried for: every body alone, then every material that boxes of two
+/// bodies or more stand for, pooled under the material's id (the icy moons' boxes are one ice
+/// at nearby Π_t: issue 24's twin experiment found Ganymede 2.3 km and Europa 2.5 km, the same
+/// box within 0.16 % of Π_t, as far apart seed by seed as the realizations). In name order.
+pub fn law_groups(rows: &[LawTestRow]) -> Vec<(String, Vec<String>)> {
+    let mut bodies: Vec<&str> = rows.iter().map(|r| r.body.as_str()).collect();
+    bodies.sort_unstable();
+    bodies.dedup();
+    let mut groups: Vec<(String, Vec<String>)> = bodies
+        .iter()
+        .map(|b| (b.to_string(), vec![b.to_string()]))
+        .collect();
+    let mut materials: Vec<&str> = rows.iter().map(|r| r.material.as_str()).collect();
+    materials.sort_unstable();
+    materials.dedup();
+    for m in materials {
+        let mut of: Vec<String> = rows
+            .iter()
+            .filter(|r| r.material == m)
+            .map(|r| r.body.clone())
+            .collect();
+        of.sort_unstable();
+        of.dedup();
+        if of.len() >= 2 && !m.is_empty() && !bodies.contains(&m) {
+            groups.push((m.to_string(), of));
+        }
+    }
+    groups
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -431,6 +461,42 @@ mod tests {
             let p = crate::report::svg::figure_problems(&svg);
             assert!(p.is_empty(), "{p:?}");
         }
+    }
+
+    #[test]
+    fn bodies_sharing_a_material_are_also_pooled() {
+        let row = |body: &str, material: &str| LawTestRow {
+            id: format!("{body}_T1km"),
+            body: body.into(),
+            material: material.into(),
+            pi_t: 1.0,
+            pi_c: 0.1,
+            realizations: 4,
+            omega_deg: 35.0,
+            omega_sd_deg: Some(3.0),
+            s_over_t: 2.0,
+            s_over_t_sd: Some(0.3),
+            refit_s_over_t: Some(2.8),
+            band_lo: Some(2.2),
+            band_hi: Some(3.4),
+            published_s_over_t: 2.8,
+            verdict: "inside".into(),
+        };
+        let rows = [
+            row("europa", "ice_ih"),
+            row("earth", "granite"),
+            row("ganymede", "ice_ih"),
+            row("europa", "ice_ih"),
+            row("mars", "mars_basalt"),
+        ];
+        let g = law_groups(&rows);
+        let names: Vec<&str> = g.iter().map(|(n, _)| n.as_str()).collect();
+        // every body alone (sorted), then the one material two bodies share
+        assert_eq!(names, ["earth", "europa", "ganymede", "mars", "ice_ih"]);
+        assert_eq!(g[4].1, ["europa", "ganymede"]);
+        assert_eq!(g[1].1, ["europa"]);
+        // one body per material: nothing pooled
+        assert_eq!(law_groups(&rows[..2]).len(), 2);
     }
 
     #[test]
