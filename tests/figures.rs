@@ -51,18 +51,19 @@ fn the_shipped_figures_this_build_draws_pass_every_check() {
     let reports = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports");
     let mut problems = Vec::new();
     let mut n = 0;
-    for dir in [
-        "",
-        "refit",
-        "dem_resolution",
-        "dem_box_length",
-        "bodies",
-        "bodies/earth",
-        "bodies/europa",
-        "bodies/ganymede",
-        "bodies/enceladus",
-        "bodies/mars",
-    ] {
+    let mut dirs: Vec<String> = ["", "refit", "dem_resolution", "dem_box_length", "bodies"]
+        .map(String::from)
+        .to_vec();
+    // every body's and pooled material's folder (`bodies/<body>/`, `bodies/ice_ih/`, …)
+    for e in std::fs::read_dir(reports.join("bodies")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if p.is_dir() && name != "dem_standard" {
+            dirs.push(format!("bodies/{name}"));
+        }
+    }
+    assert!(dirs.iter().any(|d| d == "bodies/ice_ih"), "{dirs:?}");
+    for dir in &dirs {
         let Ok(entries) = std::fs::read_dir(reports.join(dir)) else {
             continue;
         };
