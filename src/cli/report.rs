@@ -376,8 +376,8 @@ const MIN_BODY_LAW_POINTS: usize = 3;
 /// inverted with it: `bodies/<body>/body_law.json`, `thickness.csv`, `thickness_bands.svg` (the
 /// paper's printed range beside each; the main refit's inversion is `refit/thickness.csv`).
 /// The same for every material that several bodies' boxes share, on their points pooled, in
-/// `bodies/<material>/` ([`crate::report::bodies::law_groups`]). `bodies/body_laws.csv` says for every body and
-/// pooled material what was done and why.
+/// `bodies/<material>/` ([`crate::report::bodies::law_groups`]). `bodies/body_laws.csv` says for
+/// every body and pooled material what was done and why.
 fn write_body_laws(
     a: &ReportArgs,
     f: &Fits,
