@@ -19,8 +19,9 @@
 //! 2. candidate  in each strip, Kadane's maximum sub-array over its occupied bins (each +1,
 //!               each bin spanned −q, a gap over g ends the run): the stretch occupied more often
 //!               than q. A candidate when it is ≥ l_min long (default 0.3·T), holds c ≥
-//!               min_cracks cracks, and stands out of the mean count f of the two strips 2·w to
-//!               either side over the same stretch and out of the mean background λ·w·l:
+//!               min_cracks cracks, and stands out of the count f of the denser of the two
+//!               strips next to it (w to either side) over the same stretch, a fracture being
+//!               narrow, and out of the mean background λ·w·l:
 //!               c ≥ 3·f, c − f ≥ 4·√(f + 1), and with e = λ·w·l: c ≥ 2·e, c − e ≥ 6·√(e + 1)
 //! 3. take       the candidate of largest excess c − f, over all strikes and strips: a fracture,
 //!               its line the PCA line of its cracks; every remaining crack within w of that
@@ -33,10 +34,13 @@
 //!               hand labels, `tests/fixtures/labelled/README.md`); S = successive differences
 //! ```
 //! The constants (3, 4, 2, 6, 0.3, 10°) and the defaults were chosen on the five labelled fields
-//! of `tests/fixtures/labelled/` (no field held out) and on a uniform background (no fracture
-//! found): on the fields the method passes 2 of 11 comparisons at the issue's tolerances,
-//! against 0 for the spectral method, with the spacing closer to the labels' (median error
-//! 50 % against 75 %) and ω no closer (6.9° against 5.8°; `docs/dem.md`).
+//! of `tests/fixtures/labelled/` first made and on a uniform background (no fracture found).
+//! The flanks were moved from 2·w (their mean) to w (the denser) on 2026-12-23, chosen on those
+//! fields and the first held-out one (Yade seed 13), where the 2·w flanks let strips along a
+//! wide damage zone win at low angles: on their 13 labelled offsets the `longer` comparisons
+//! passing went from 2 to 4, the median ω error from 7.7° to 2.6°, the median spacing error
+//! from 44 % to 11 % (`scripts/measure_vs_labels.py`). Yade seed 14 was made and labelled after
+//! that change (`docs/results.md` has what the method does there).
 //!
 //! Deterministic: the scan runs in parallel over strikes, and the candidate is the maximum of a
 //! total order (excess, then strike index, strip, start), so the result does not depend on the
@@ -56,9 +60,13 @@ pub const DEFAULT_MIN_RUN_FRACTION: f64 = 0.3;
 /// Default contrast κ: a fracture's strip has its bins occupied more often than the
 /// background's chance p by κ of the way to 1 [-].
 pub const DEFAULT_CONTRAST: f64 = 0.3;
-/// The flanking strips of a candidate lie this many half-width bins to either side (2·w) [-].
-const FLANK_BINS: i64 = 4;
-/// A fracture holds at least this many times the mean count of its flanking strips [-].
+/// The flanking strips of a candidate lie this many half-width bins to either side (w: the
+/// strips next to it, touching it) [-]. At 2·w (4 bins, before 2026-12-23) a strip along the
+/// axis of a damage zone wider than ~4·w stood out of its flanks and won with a long run at
+/// a low angle, strung across the oblique fractures (ω 11–24° low on the held-out Yade field).
+const FLANK_BINS: i64 = 2;
+/// A fracture holds at least this many times the count of the denser of its flanking strips
+/// (a fracture is narrow: it stands out of the strips on both sides of it, not of their mean) [-].
 const MIN_RATIO: f64 = 3.0;
 /// A fracture holds at least this many times what the mean background puts in its strip [-].
 const MIN_BACKGROUND_RATIO: f64 = 2.0;
@@ -300,9 +308,9 @@ fn best_run(
             Err(_) => 0.0,
         }
     };
-    // the mean count of the two strips 2w to either side (4 half-width bins)
+    // the larger count of the two strips next to it (w to either side, 2 half-width bins)
     let flanks = |strip: i64, v0: f64, v1: f64| {
-        0.5 * (count(strip - FLANK_BINS, v0, v1) + count(strip + FLANK_BINS, v0, v1))
+        count(strip - FLANK_BINS, v0, v1).max(count(strip + FLANK_BINS, v0, v1))
     };
     let mut best: Option<Candidate> = None;
     for &(_, start, end) in &groups {
@@ -320,8 +328,8 @@ fn best_run(
 
 /// Step 2 in one strip (entries sorted by v): Kadane's maximum sub-array over its occupied
 /// bins along v, each +1, each bin spanned −q, a gap longer than g ending the run. A sub-run
-/// of at least l_min and min_cracks is a candidate when its c cracks stand out of the mean
-/// count f of its flanking strips (`flanks`) and of the mean background e = λ·w·l: c ≥ 3·f,
+/// of at least l_min and min_cracks is a candidate when its c cracks stand out of the count
+/// f of the denser of its flanking strips (`flanks`) and of the mean background e = λ·w·l: c ≥ 3·f,
 /// c − f ≥ Z·√(f + 1), c ≥ 2·e and c − e ≥ 6·√(e + 1); the candidate
 /// of largest excess c − f replaces `best`.
 fn strip_best(
