@@ -31,9 +31,33 @@ pub fn bounds(pos: &[V3]) -> (V3, V3) {
     (lo, hi)
 }
 
+/// When the bounding box needs cells wider than asked for, the grid spans the box of the
+/// spheres without the 1/`TRIM_DIVISOR` lowest and highest along each axis [-].
+pub const TRIM_DIVISOR: usize = 1000;
+
+/// Bounding box of `pos` without its `k` lowest and `k` highest coordinates along each axis
+/// [m] (the plain bounding box for k = 0). `pos` is not empty.
+pub fn trimmed_bounds(pos: &[V3], k: usize) -> (V3, V3) {
+    if k == 0 {
+        return bounds(pos);
+    }
+    let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+    let mut c = Vec::with_capacity(pos.len());
+    for a in 0..3 {
+        c.clear();
+        c.extend(pos.iter().map(|p| p[a]));
+        let n = c.len();
+        lo[a] = *c.select_nth_unstable_by(k, f64::total_cmp).1;
+        hi[a] = *c.select_nth_unstable_by(n - 1 - k, f64::total_cmp).1;
+    }
+    (lo, hi)
+}
+
 impl CellGrid {
-    /// Sort `pos` into cells of width ≥ `cell_m` [m]. The width is enlarged when needed so that
-    /// the grid has at most ~2 cells per particle (sparse clouds stay cheap).
+    /// Sort `pos` into cells of width ≥ `cell_m` [m]. When the bounding box would need more than
+    /// ~2 cells per particle, the grid spans the box trimmed of the 0.1 % outermost spheres along
+    /// each axis (the others clamped into its edge cells), and the width is enlarged only if
+    /// that still does not fit (sparse clouds stay cheap).
     ///
     /// Never panics: a cell width that is not finite and > 0, or a bounding box that is not
     /// finite (a NaN or infinite coordinate, or an extent past f64's range), gives a single cell
@@ -45,7 +69,7 @@ impl CellGrid {
             lo = [0.0; 3];
             hi = [0.0; 3];
         }
-        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let mut ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
         let degenerate =
             !(cell_m > 0.0 && cell_m.is_finite()) || ext.iter().any(|e| !e.is_finite());
         let max_cells = (2 * pos.len()).max(27) as f64;
@@ -57,6 +81,19 @@ impl CellGrid {
             }
             ([1usize, 1, 1], f64::INFINITY)
         } else {
+            let fits = |ext: [f64; 3], cell: f64| {
+                let d = ext.map(|e| (e / cell).floor() + 1.0);
+                d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells
+            };
+            if !fits(ext, cell_m) {
+                // A few spheres far from the others (one fallen out through the base, or
+                // flung off) would stretch the box and force wide cells: O(N²) stepping. The
+                // grid then spans the trimmed box instead; the spheres outside it are clamped
+                // into its edge cells, which keeps every pair within one cell width in
+                // neighbouring cells (clamping never separates two cells' indices more).
+                (lo, hi) = trimmed_bounds(pos, pos.len() / TRIM_DIVISOR);
+                ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+            }
             let mut cell = cell_m;
             // enlarge by steps of 1.25 until the grid fits its budget (at most ~200 steps from
             // any finite width to any finite extent)
@@ -264,6 +301,62 @@ mod tests {
         );
         assert!(check_extent(&nan, &r).unwrap_err().contains("sphere 0"));
         assert!(check_extent(&[[0.0; 3], [1.0, 0.0, 0.0]], &[0.5, 0.5]).is_ok());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+        /// The trimmed grid (a cloud of ≥ 1000 spheres and a few far from it, which trimming
+        /// clamps into the edge cells) finds the pairs brute force finds, those among the far
+        /// spheres included.
+        #[test]
+        fn trimmed_grid_equals_brute_force(
+            pts in prop::collection::vec((0.0f64..12.0, 0.0f64..12.0, 0.0f64..3.0), 1000..1200),
+            far in prop::collection::vec((0usize..3, -1.0f64..1.0, 0.0f64..0.9), 1..4),
+        ) {
+            let mut pos: Vec<V3> = pts.iter().map(|p| [p.0, p.1, p.2]).collect();
+            for (k, (axis, side, dx)) in far.iter().enumerate() {
+                let mut p = [6.0 + dx, 6.0, 1.5];
+                p[*axis] += side.signum() * 1e4 + k as f64 * 0.3;
+                pos.push(p);
+            }
+            let radius = vec![0.3; pos.len()];
+            prop_assert_eq!(pairs_within(&pos, &radius, 1.0, 0.05), pairs_brute_force(&pos, &radius, 1.0, 0.05));
+        }
+    }
+
+    /// Two spheres 20 km below a packing (as two fell through the base of an Earth 30 km run,
+    /// 2026-12-23, and its steps became 30 times slower): the grid keeps its cells, so a search
+    /// visits about as many candidates as without them (before the trimming: 4.0 M against 61 k).
+    #[test]
+    fn a_few_far_spheres_do_not_widen_the_cells() {
+        let mut pos = Vec::new();
+        for k in 0..5 {
+            for j in 0..20 {
+                for i in 0..20 {
+                    pos.push([i as f64, j as f64, k as f64]);
+                }
+            }
+        }
+        let visits = |pos: &[V3]| {
+            let g = CellGrid::build(pos, 1.1);
+            let mut n = 0usize;
+            for p in pos {
+                g.for_each_near(p, |_| n += 1);
+            }
+            n
+        };
+        let alone = visits(&pos);
+        pos.push([3.0, 4.0, -2.0e4]);
+        pos.push([3.5, 4.0, -2.0e4]);
+        let with_far = visits(&pos);
+        assert!(
+            with_far < 2 * alone,
+            "{with_far} candidates with two far spheres, {alone} without"
+        );
+        let r = vec![0.55; pos.len()];
+        let pairs = pairs_within(&pos, &r, 1.0, 0.0);
+        assert_eq!(pairs, pairs_brute_force(&pos, &r, 1.0, 0.0));
+        assert!(pairs.contains(&(2000, 2001)));
     }
 
     #[test]

@@ -826,6 +826,12 @@ pub fn run_and_write(
         r.cracks_shear,
         out.display()
     ));
+    if s.spheres_far_out > 0 {
+        req.log.warn(&format!(
+            "{stem}: {} sphere(s) ended far outside the packing (fallen out through the base or flung off: summary.json spheres_far_out); they carry no load",
+            s.spheres_far_out
+        ));
+    }
     Ok(summary)
 }
 
