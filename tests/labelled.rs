@@ -1,6 +1,6 @@
 //! The measurement against hand labels of fields it was not tuned on (issue 23, item 2).
 //!
-//! `tests/fixtures/labelled/` holds, for four Yade fields and two riedel fields, the en-echelon
+//! `tests/fixtures/labelled/` holds, for five Yade fields and two riedel fields, the en-echelon
 //! set labelled by eye without riedel's measurement (segment end points per offset, and their
 //! summary per rule). The issue's tolerances: the count within ±1, ω within 3°, S within 15 %
 //! of the labels' `longer` set, at every labelled offset.
@@ -10,11 +10,14 @@
 //! `longer` comparisons; it finds fewer fractures than the labels, a lower ω and an S
 //! 1.3–3.0 × theirs: it keeps one fracture per period of a regular comb, where the labelled sets
 //! are irregular. The DBSCAN method, with its default options, finds 0–2 fractures. The
-//! `segments` method (an option) passes 4 of 13 since its flanks moved to w (2026-12-23; 2
-//! before), with a median ω error of 2.6° and a median spacing error of 11 % against the
-//! spectral method's 6.4° and 76 % (`segments_is_closer_to_the_labels_than_the_spectral`, which
-//! runs). That change was chosen on these fields, the held-out seed 13 included, so all of them
-//! are in-sample for it now. So the
+//! `segments` method (an option) moved its flanks to w on 2026-12-23, a change chosen on the
+//! first six fields (the held-out seed 13 included, so all six are in-sample for it now): there
+//! it passes 4 of 13 (2 before), median ω error 2.6°, spacing 12 %, against the spectral
+//! method's 6.4° and 76 %. On `yade_T100_d10_seed14`, made and labelled after that change, it
+//! passes 0 of 2: 6 and 5 fractures against 11 and 12 labelled, ω 28.8° and 45.2° against 46.1°
+//! and 47.9° (the second within 3°), S 78 and 100 m against 50 and 46 m; the spectral method
+//! finds none there. Over all 15 offsets segments stays closer to the labels than the spectral
+//! method (`segments_is_closer_to_the_labels_than_the_spectral`, which runs). So the
 //! acceptance test is `#[ignore]`d: it is the acceptance test of a measurement that finds the
 //! set, run with `cargo test --release --test labelled -- --ignored`. A test that checks only
 //! what passes today would say nothing.
@@ -94,6 +97,16 @@ fn fields() -> Vec<Field> {
             labels: "yade_T100_d10_seed13",
             args: yade(
                 "tests/fixtures/yade_d10_seed13/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
+        // held out from the segments change of 2026-12-23: made and labelled after it
+        Field {
+            labels: "yade_T100_d10_seed14",
+            args: yade(
+                "tests/fixtures/yade_d10_seed14/cracks_shear_box.txt",
                 100.0,
                 "-200,200,-400,400",
             ),
@@ -197,11 +210,11 @@ fn an_unknown_method_is_refused_by_name() {
 fn segments_is_closer_to_the_labels_than_the_spectral() {
     // What the segments method was added for, held over every labelled offset: its median
     // relative spacing error and its median ω error are below the spectral method's, and its
-    // count is within ±1 of the labels' at more offsets. Measured on the 13 offsets of the
-    // first six fields (`scripts/measure_vs_labels.py`): S 0.11 against 0.76, ω 2.6° against
-    // 6.4°, count 8 against 4. Before its flanks moved to w (2026-12-23) its ω error was 7.7°,
-    // above the spectral's: this test would have failed. A missing spacing counts as an error
-    // of 1, a missing ω as 90°.
+    // count is within ±1 of the labels' at more offsets. Measured on the 15 offsets of the seven
+    // fields (`scripts/measure_vs_labels.py`): S 0.17 against 0.99, ω 2.7° against 6.6°, count
+    // 8 against 4. Before its flanks moved to w (2026-12-23) its ω error was 7.7° on the first
+    // 13, above the spectral's 6.4°: this test would have failed. A missing spacing counts as an
+    // error of 1, a missing ω as 90°.
     let tmp = tempfile::tempdir().unwrap();
     let mut s_err = std::collections::BTreeMap::<&str, Vec<f64>>::new();
     let mut w_err = std::collections::BTreeMap::<&str, Vec<f64>>::new();
