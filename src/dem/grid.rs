@@ -53,6 +53,22 @@ pub fn trimmed_bounds(pos: &[V3], k: usize) -> (V3, V3) {
     (lo, hi)
 }
 
+/// The spheres (indices, increasing) whose centre lies farther outside the box of the others
+/// (the bounding box without the 1/[`TRIM_DIVISOR`] outermost along each axis) than half that
+/// box's smallest extent: fallen out through a base, or flung off. None for fewer than
+/// [`TRIM_DIVISOR`] spheres (nothing is trimmed).
+pub fn far_out(pos: &[V3]) -> Vec<usize> {
+    let k = pos.len() / TRIM_DIVISOR;
+    if k == 0 {
+        return Vec::new();
+    }
+    let (lo, hi) = trimmed_bounds(pos, k);
+    let margin = 0.5 * (0..3).map(|a| hi[a] - lo[a]).fold(f64::INFINITY, f64::min);
+    (0..pos.len())
+        .filter(|&i| (0..3).any(|a| !(pos[i][a] >= lo[a] - margin && pos[i][a] <= hi[a] + margin)))
+        .collect()
+}
+
 impl CellGrid {
     /// Sort `pos` into cells of width ≥ `cell_m` [m]. When the bounding box would need more than
     /// ~2 cells per particle, the grid spans the box trimmed of the 0.1 % outermost spheres along

@@ -108,6 +108,9 @@ pub struct SimState {
     pub n_flushes: u64,
     /// Stage wall times so far.
     pub timers: StageTimers,
+    /// Spheres held where they were found far outside the others ([`Sim::held`]): (index,
+    /// position [m]).
+    pub held: Vec<(u32, V3)>,
 }
 
 /// A bonded-particle simulation.
@@ -163,6 +166,9 @@ pub struct Sim {
     pub n_rebuilds: u64,
     /// Flushes of the broken bonds into the sorted lists ([`Sim`], "Broken bonds") [-].
     pub n_flushes: u64,
+    /// Spheres held still where a contact-list rebuild found them far outside the others
+    /// (index, position [m]); see [`Sim::held`].
+    held: Vec<(u32, V3)>,
     /// Per-stage wall times.
     pub timers: StageTimers,
     law: LawConsts,
@@ -248,6 +254,7 @@ impl Sim {
             bond_steps: 0,
             dt_critical_s: dt_crit,
             n_rebuilds: 0,
+            held: Vec::new(),
             timers: StageTimers::default(),
             skin_m,
             pos_ref: particles.pos.clone(),
@@ -291,6 +298,7 @@ impl Sim {
             n_rebuilds: self.n_rebuilds,
             n_flushes: self.n_flushes,
             timers: self.timers,
+            held: self.held.clone(),
         }
     }
 
@@ -368,6 +376,10 @@ impl Sim {
         self.n_rebuilds = s.n_rebuilds;
         self.n_flushes = s.n_flushes;
         self.timers = s.timers;
+        if let Some((i, _)) = s.held.iter().find(|(i, _)| *i as usize >= n) {
+            return mismatch("a held sphere", i.to_string());
+        }
+        self.held = s.held;
         self.after_bond_removal();
         self.after_contact_change();
         Ok(())
@@ -511,6 +523,7 @@ impl Sim {
     /// Rebuild the contact candidates: pairs within Ri + Rj + skin that are not bonded, plus the
     /// active contacts (whatever their distance), keeping the state of those already listed.
     fn rebuild_contacts(&mut self) {
+        self.hold_far_out();
         let p = &self.particles;
         let pairs = grid::pairs_within(&p.pos, &p.radius, 1.0, self.skin_m);
         let mut bi = self.bonds.iter().map(|b| (b.i, b.j)).peekable();
@@ -552,6 +565,30 @@ impl Sim {
         self.pos_ref.copy_from_slice(&self.particles.pos);
         self.rebuild = false;
         self.n_rebuilds += 1;
+    }
+
+    /// Hold still, from now on, every free sphere found far outside the others
+    /// ([`crate::dem::grid::far_out`]: one that fell out through the base or was flung off).
+    /// Such a sphere touches nothing, so holding it changes no force on the others; left free,
+    /// it kept falling and its displacement forced a contact-list rebuild at almost every step
+    /// (28 380 rebuilds in 32 215 steps of earth_T30km seed 2).
+    fn hold_far_out(&mut self) {
+        let p = &mut self.particles;
+        for i in grid::far_out(&p.pos) {
+            let g = &self.groups[p.group[i] as usize];
+            if *g != GroupMotion::FREE || self.held.iter().any(|(h, _)| *h as usize == i) {
+                continue;
+            }
+            p.vel[i] = [0.0; 3];
+            p.ang_vel[i] = [0.0; 3];
+            self.held.push((i as u32, p.pos[i]));
+        }
+    }
+
+    /// Spheres held still since a contact-list rebuild found them far outside the others, in
+    /// the order found: (index in storage order, position [m]). Empty in a sound run.
+    pub fn held(&self) -> &[(u32, V3)] {
+        &self.held
     }
 
     /// Advance one step; crack events of this step are pushed onto `cracks`. Never does I/O.
@@ -641,6 +678,12 @@ impl Sim {
             &self.pos_ref,
             &self.params,
         );
+        for &(i, x) in &self.held {
+            let i = i as usize;
+            self.particles.pos[i] = x;
+            self.particles.vel[i] = [0.0; 3];
+            self.particles.ang_vel[i] = [0.0; 3];
+        }
         let half_skin = 0.5 * self.skin_m;
         if max_d2 > half_skin * half_skin {
             self.rebuild = true;
@@ -902,6 +945,62 @@ mod tests {
         .unwrap();
         randomise(&mut s, seed);
         s
+    }
+
+    /// A sphere that falls away from a lattice of 1000 is held still once a rebuild finds it
+    /// far out, and its fall stops forcing rebuilds (before: one at almost every step); the
+    /// hold survives a checkpoint's state.
+    #[test]
+    fn a_sphere_fallen_far_out_is_held_and_stops_the_rebuilds() {
+        let r = 1e-3;
+        let mut pos = Vec::new();
+        for x in 0..10 {
+            for y in 0..10 {
+                for z in 0..10 {
+                    pos.push([x as f64 * 2.0 * r, y as f64 * 2.0 * r, z as f64 * 2.0 * r]);
+                }
+            }
+        }
+        pos.push([0.009, 0.009, -0.005]); // 5 r below the lattice: not yet far out (9 r)
+        let n = pos.len();
+        let p = Particles::new(pos, vec![r; n], 2500.0).unwrap();
+        let params = SimParams {
+            dt_s: 1e-12,
+            damping: 0.0,
+            spatial_order: false,
+            ..SimParams::default()
+        };
+        let mut s = Sim::new(Material::default(), params, p, vec![]).unwrap();
+        s.params.dt_s = 0.05 * s.dt_critical_s;
+        assert!(s.held().is_empty());
+        let last = n - 1;
+        // one skin per step downwards: free, it would force a rebuild at every step
+        s.particles.vel[last] = [0.0, 0.0, -s.skin_m() / s.params.dt_s];
+        let mut cracks = Vec::new();
+        let steps_to_far = (0.004 / s.skin_m()).ceil() as u64 + 2;
+        s.run(steps_to_far, &mut cracks).unwrap();
+        assert_eq!(s.held().len(), 1, "after {steps_to_far} steps");
+        assert_eq!(s.held()[0].0 as usize, last);
+        let (at, rebuilds) = (s.particles.pos[last], s.n_rebuilds);
+        s.run(500, &mut cracks).unwrap();
+        assert_eq!(s.particles.pos[last], at);
+        assert_eq!(s.particles.vel[last], [0.0; 3]);
+        assert!(
+            s.n_rebuilds <= rebuilds + 1,
+            "{} rebuilds in 500 steps after the hold",
+            s.n_rebuilds - rebuilds
+        );
+        let state = s.state();
+        assert_eq!(state.held.len(), 1);
+        let mut fresh = Sim::new(
+            Material::default(),
+            s.params.clone(),
+            Particles::new(s.particles.pos.clone(), vec![r; n], 2500.0).unwrap(),
+            vec![],
+        )
+        .unwrap();
+        fresh.restore(state).unwrap();
+        assert_eq!(fresh.held(), s.held());
     }
 
     #[test]

@@ -28,7 +28,7 @@ const MAGIC: &[u8; 8] = b"RIEDELC2";
 /// The header of the first layout (no digest).
 const MAGIC_V1: &[u8; 8] = b"RIEDELCK";
 /// Version of the checkpoint layout.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 
 /// A checkpoint whose bytes do not match their digest, or do not decode: refused, and kept.
 #[derive(Debug, thiserror::Error)]

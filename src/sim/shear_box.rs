@@ -826,10 +826,9 @@ pub fn run_and_write(
         r.cracks_shear,
         out.display()
     ));
-    if s.spheres_far_out > 0 {
+    if let Some(n) = s.spheres_far_out.filter(|n| *n > 0) {
         req.log.warn(&format!(
-            "{stem}: {} sphere(s) ended far outside the packing (fallen out through the base or flung off: summary.json spheres_far_out); they carry no load",
-            s.spheres_far_out
+            "{stem}: {n} sphere(s) found far outside the packing (fallen out through the base or flung off) and held still from then on (summary.json spheres_far_out); they touched nothing"
         ));
     }
     Ok(summary)

@@ -50,25 +50,11 @@ pub struct RunStats {
     /// Wall time per stage [s]: contact-list rebuild, bond and contact laws (one parallel
     /// pass), pending contacts (serial), gather and integrate, breaks.
     pub stage_s: [f64; 5],
-    /// Spheres whose centre lies, at the end, farther outside the box of the others (the
-    /// bounding box without the 0.1 % outermost along each axis) than half its smallest
-    /// extent: spheres that fell out through the base or were flung off [-]. They carry no
-    /// load; the cell list clamps them into its edge cells (`dem::grid`). 0 in a sound run.
+    /// Spheres found far outside the others (fallen out through the base, or flung off:
+    /// [`crate::dem::grid::far_out`]) and held still from then on ([`Sim::held`]) [-]. They
+    /// touch nothing and carry no load. 0 in a sound run; absent in runs before 2026-12-23.
     #[serde(default)]
-    pub spheres_far_out: usize,
-}
-
-/// [`RunStats::spheres_far_out`] of the centres `pos` [m].
-pub fn spheres_far_out(pos: &[crate::dem::math::V3]) -> usize {
-    use crate::dem::grid::{TRIM_DIVISOR, trimmed_bounds};
-    if pos.is_empty() {
-        return 0;
-    }
-    let (lo, hi) = trimmed_bounds(pos, pos.len() / TRIM_DIVISOR);
-    let margin = 0.5 * (0..3).map(|a| hi[a] - lo[a]).fold(f64::INFINITY, f64::min);
-    pos.iter()
-        .filter(|p| (0..3).any(|a| !(p[a] >= lo[a] - margin && p[a] <= hi[a] + margin)))
-        .count()
+    pub spheres_far_out: Option<usize>,
 }
 
 /// A clock for [`RunStats`]: wall and process CPU time from its start.
@@ -120,7 +106,7 @@ impl RunClock {
             contact_rebuilds: sim.n_rebuilds,
             stage_s: [tm.rebuild, tm.laws, tm.pending, tm.integrate, tm.breaks]
                 .map(|d| d.as_secs_f64()),
-            spheres_far_out: spheres_far_out(&sim.particles.pos),
+            spheres_far_out: Some(sim.held().len()),
         }
     }
 }
