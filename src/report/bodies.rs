@@ -9,6 +9,9 @@
 //! a point    ω̄ and (S/T)‾ over its realizations, sd the scatter between them (with one
 //!            realization: the sd over the fractures of that run, and the row says so)
 //! outside    the interval (S/T)‾ ± sd does not meet the band at ω̄
+//! uninformative  the interval covers the whole band: it would be inside whatever the band
+//!            (Mars's boxes at 90 and 130 km: realizations of 2–3 fractures whose ω differ by
+//!            up to 50°)
 //! ```
 //! A point outside the band beyond its scatter says the law, as fitted to the paper's points,
 //! does not describe the body's box at that Π_t; one inside says nothing against it.
@@ -57,7 +60,8 @@ pub struct LawTestRow {
     pub band_hi: Option<f64>,
     /// The published law's S/T at ω [1].
     pub published_s_over_t: f64,
-    /// `inside`, `outside` (beyond the point's scatter) or `no band`.
+    /// `inside`, `outside` (beyond the point's scatter), `uninformative` (its ±sd covers the
+    /// whole band) or `no band`.
     pub verdict: String,
 }
 
@@ -139,6 +143,10 @@ pub fn law_test(points: &[Record], refit: Option<&FitResult>) -> Vec<LawTestRow>
                 None => "no band".to_string(),
                 Some((_, lo, hi)) if r.s_over_t + sd < lo || r.s_over_t - sd > hi => {
                     "outside".to_string()
+                }
+                // its ±sd covers the whole band: inside whatever the law said, so no test
+                Some((_, lo, hi)) if r.s_over_t - sd <= lo && r.s_over_t + sd >= hi => {
+                    "uninformative".to_string()
                 }
                 Some(_) => "inside".to_string(),
             };
@@ -381,7 +389,8 @@ mod tests {
     }
 
     /// A band S/T ∈ [2, 3] at every ω: a point at 2.5 is inside, one at 4 ± 0.5 outside, one at
-    /// 3.4 ± 0.5 inside by its scatter; a row without a body is left out.
+    /// 3.4 ± 0.5 inside by its scatter, one at 2.6 ± 0.7 covers the band (uninformative); a row
+    /// without a body is left out.
     #[test]
     fn points_are_judged_against_the_band_at_their_own_omega() {
         let fit: FitResult = serde_json::from_str(
@@ -414,6 +423,7 @@ mod tests {
                 point("europa", 2.0, 30.0, 2.5, 0.1),
                 point("earth", 20.0, 35.0, 4.0, 0.5),
                 point("mars", 60.0, 35.0, 3.4, 0.5),
+                point("mars", 90.0, 35.0, 2.6, 0.7),
                 no_body,
             ],
             Some(&fit),
@@ -427,7 +437,8 @@ mod tests {
             [
                 ("europa", "inside"),
                 ("earth", "outside"),
-                ("mars", "inside")
+                ("mars", "inside"),
+                ("mars", "uninformative")
             ]
         );
         assert_eq!(rows[0].realizations, 4);
