@@ -329,9 +329,9 @@ fn best_run(
 /// Step 2 in one strip (entries sorted by v): Kadane's maximum sub-array over its occupied
 /// bins along v, each +1, each bin spanned −q, a gap longer than g ending the run. A sub-run
 /// of at least l_min and min_cracks is a candidate when its c cracks stand out of the count
-/// f of the denser of its flanking strips (`flanks`) and of the mean background e = λ·w·l: c ≥ 3·f,
-/// c − f ≥ Z·√(f + 1), c ≥ 2·e and c − e ≥ 6·√(e + 1); the candidate
-/// of largest excess c − f replaces `best`.
+/// f of the denser of its flanking strips (`flanks`) and of the mean background e = λ·w·l:
+/// c ≥ 3·f, c − f ≥ Z·√(f + 1), c ≥ 2·e and c − e ≥ 6·√(e + 1); the candidate of largest
+/// excess c − f replaces `best`.
 fn strip_best(
     strip: &[(i64, f64, usize)],
     s: &Scales,
