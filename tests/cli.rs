@@ -428,6 +428,8 @@ cracks_parquet = "always"
         serde_json::from_str(&fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
     assert_eq!(j["spec"]["mode"], "transtension");
     assert!(j["measurement"]["at_offset_m"].as_f64().unwrap() >= 0.3);
+    // a sound run holds no sphere far out (the count is written, not left null)
+    assert_eq!(j["spheres_far_out"], 0, "{j}");
     // a point reaches the dataset only when asked (--add-to-dataset), with a complete, stable
     // measurement
     let ds = d.path().join("datasets/dem_generated.csv");

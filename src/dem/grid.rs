@@ -97,11 +97,13 @@ impl CellGrid {
             }
             ([1usize, 1, 1], f64::INFINITY)
         } else {
-            let fits = |ext: [f64; 3], cell: f64| {
+            // the grid's dims at width `cell`, when they are finite and within the budget
+            let dims_at = |ext: [f64; 3], cell: f64| {
                 let d = ext.map(|e| (e / cell).floor() + 1.0);
-                d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells
+                (d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells)
+                    .then(|| d.map(|x| x as usize))
             };
-            if !fits(ext, cell_m) {
+            if dims_at(ext, cell_m).is_none() {
                 // A few spheres far from the others (one fallen out through the base, or
                 // flung off) would stretch the box and force wide cells: O(N²) stepping. The
                 // grid then spans the trimmed box instead; the spheres outside it are clamped
@@ -114,9 +116,8 @@ impl CellGrid {
             // enlarge by steps of 1.25 until the grid fits its budget (at most ~200 steps from
             // any finite width to any finite extent)
             loop {
-                let d = ext.map(|e| (e / cell).floor() + 1.0);
-                if d.iter().all(|x| x.is_finite()) && d[0] * d[1] * d[2] <= max_cells {
-                    break ([d[0] as usize, d[1] as usize, d[2] as usize], cell);
+                if let Some(d) = dims_at(ext, cell) {
+                    break (d, cell);
                 }
                 cell *= 1.25;
                 if !cell.is_finite() {

@@ -918,18 +918,24 @@ mod tests {
         s
     }
 
-    /// A simple cubic lattice of touching equal spheres (bonds have pen₀ = 0, so the branch
-    /// vectors of the shear law equal the torque arms and the law is conservative).
-    fn lattice(seed: u64) -> Sim {
-        let r = 1e-3;
+    /// Centres of an n × n × n simple cubic lattice of touching spheres of radius `r` [m].
+    fn cubic(n: usize, r: f64) -> Vec<V3> {
         let mut pos = Vec::new();
-        for x in 0..4 {
-            for y in 0..4 {
-                for z in 0..4 {
+        for x in 0..n {
+            for y in 0..n {
+                for z in 0..n {
                     pos.push([x as f64 * 2.0 * r, y as f64 * 2.0 * r, z as f64 * 2.0 * r]);
                 }
             }
         }
+        pos
+    }
+
+    /// A simple cubic lattice of touching equal spheres (bonds have pen₀ = 0, so the branch
+    /// vectors of the shear law equal the torque arms and the law is conservative).
+    fn lattice(seed: u64) -> Sim {
+        let r = 1e-3;
+        let pos = cubic(4, r);
         let n = pos.len();
         let p = Particles::new(pos, vec![r; n], 2500.0).unwrap();
         let mut s = Sim::new(
@@ -953,14 +959,7 @@ mod tests {
     #[test]
     fn a_sphere_fallen_far_out_is_held_and_stops_the_rebuilds() {
         let r = 1e-3;
-        let mut pos = Vec::new();
-        for x in 0..10 {
-            for y in 0..10 {
-                for z in 0..10 {
-                    pos.push([x as f64 * 2.0 * r, y as f64 * 2.0 * r, z as f64 * 2.0 * r]);
-                }
-            }
-        }
+        let mut pos = cubic(10, r);
         pos.push([0.009, 0.009, -0.005]); // 5 r below the lattice: not yet far out (9 r)
         let n = pos.len();
         let p = Particles::new(pos, vec![r; n], 2500.0).unwrap();

@@ -281,7 +281,7 @@ pub fn decode(bytes: &[u8], run_sha256: &str) -> Result<Checkpoint> {
         postcard::from_bytes(payload).map_err(|e| Corrupt(format!("does not decode: {e}")))?;
     if c.format != FORMAT {
         bail!(
-            "checkpoint format {} is not this riedel's ({FORMAT})",
+            "checkpoint format {} is not this riedel's ({FORMAT}): delete it to start the run again from step 0",
             c.format
         );
     }
