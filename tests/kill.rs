@@ -53,7 +53,8 @@ fn leftovers(dir: &Path) -> Vec<String> {
 
 /// Kill `args` (run in a copy of `base`'s state `old`) at `n` moments spread over its
 /// uninterrupted duration (0 to 1.5 times it); after each, recover `root` and require the folders `watched` to
-/// hold exactly `old` or exactly `new` (both maps over `watched`).
+/// hold exactly `old` or exactly `new` (both maps over `watched`), or `old` beside a new
+/// checkpoint from which the same command (`--resume` for `sim`) ends with exactly `new`.
 fn kill_many(
     name: &str,
     setup: &dyn Fn(&Path),
@@ -84,7 +85,7 @@ fn kill_many(
     let new = snapshot(fresh.path());
     assert_ne!(old, new, "{name}: the command must change its outputs");
     let mut rng = Lcg(seed);
-    let (mut saw_old, mut saw_new) = (0, 0);
+    let (mut saw_old, mut saw_new, mut saw_resumed) = (0, 0, 0);
     for k in 0..n {
         let d = tempfile::tempdir().unwrap();
         copy_tree(base.path(), d.path());
@@ -106,8 +107,39 @@ fn kill_many(
         riedel::io::remove_stale_temporaries(&d.path().join("sims/cache"));
         let left = leftovers(d.path());
         assert!(left.is_empty(), "{name}, kill {k} at {at:?}: left {left:?}");
-        let now = snapshot(d.path());
-        if now == old {
+        let mut now = snapshot(d.path());
+        // Killed while measuring: the run's set is still the old one, beside the last step's
+        // checkpoint (written before the measurement, by design). Running the command again
+        // continues from it and must end with the new set.
+        let ck: Vec<String> = now
+            .keys()
+            .filter(|k| k.ends_with("/checkpoint.bin") && !old.contains_key(*k))
+            .cloned()
+            .collect();
+        let without_ck: BTreeMap<_, _> = now
+            .iter()
+            .filter(|(k, _)| !ck.contains(k))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        if !ck.is_empty() && without_ck == old {
+            let mut again: Vec<&str> = args.to_vec();
+            if args[0] == "sim" {
+                again.push("--resume");
+            }
+            ok(riedel(d.path(), &again));
+            // the manifests differ only in the command line they record (`--resume`)
+            let (now, new) = (without_args(snapshot(d.path())), without_args(new.clone()));
+            let diff: Vec<_> = now
+                .keys()
+                .chain(new.keys())
+                .filter(|f| now.get(*f) != new.get(*f))
+                .collect();
+            assert!(
+                diff.is_empty(),
+                "{name}, kill {k} at {at:?}: resuming did not end with the new set: {diff:?}"
+            );
+            saw_resumed += 1;
+        } else if now == old {
             saw_old += 1;
         } else if now == new {
             saw_new += 1;
@@ -120,7 +152,9 @@ fn kill_many(
             panic!("{name}, kill {k} at {at:?} (of {full:?}): a mixed set; {diff:?}");
         }
     }
-    eprintln!("{name}: {n} kills, {saw_old} left the old set, {saw_new} the new");
+    eprintln!(
+        "{name}: {n} kills, {saw_old} left the old set, {saw_new} the new, {saw_resumed} a checkpoint that resumed into the new"
+    );
 }
 
 /// Every manifest lists files that are there with the size and sha256 it gives: a set is whole.
@@ -152,6 +186,18 @@ fn check_manifests(root: &Path, all: &BTreeMap<String, Vec<u8>>) {
 
 /// What two runs of the same command share: summary.json without its timings (wall and CPU
 /// time differ between any two runs), manifests without the sizes and hashes of such files.
+/// `all` with the command line (`args`) left out of every manifest.
+fn without_args(mut all: BTreeMap<String, Vec<u8>>) -> BTreeMap<String, Vec<u8>> {
+    for (name, bytes) in all.iter_mut() {
+        if name.rsplit('/').next().unwrap().starts_with("manifest_") {
+            let mut v: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+            v.as_object_mut().unwrap().remove("args");
+            *bytes = serde_json::to_vec(&v).unwrap();
+        }
+    }
+    all
+}
+
 fn normalise(mut all: BTreeMap<String, Vec<u8>>) -> BTreeMap<String, Vec<u8>> {
     for (name, bytes) in all.iter_mut() {
         let file = name.rsplit('/').next().unwrap();
