@@ -565,8 +565,9 @@ fn write_body_fig8(
     Ok(())
 }
 
-/// The self-consistent thickness of every catalogued system whose body has DEM points at two
-/// thicknesses or more: `bodies/self_consistent.csv` (issue 24).
+/// The self-consistent thickness of every catalogued system whose body has DEM points (a body
+/// with points at one thickness gets a row that says no T can be solved for):
+/// `bodies/self_consistent.csv` (issue 24).
 fn write_self_consistent(
     catalogue: &crate::inversion::Catalogue,
     points: &[crate::dataset::Record],

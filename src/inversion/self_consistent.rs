@@ -107,17 +107,45 @@ fn at(curve: &[CurvePoint], t: f64, get: impl Fn(&CurvePoint) -> f64) -> Option<
 }
 
 /// The self-consistent thickness of `system` from `curve` (its body's DEM points, any order);
-/// `None` with fewer than two points of distinct thickness.
+/// `None` without points. With points at one thickness only, the row says so and gives no T
+/// (a curve in T needs two).
 pub fn self_consistent(curve: &[CurvePoint], system: &System) -> Option<SelfConsistent> {
     let mut c: Vec<CurvePoint> = curve.to_vec();
     c.sort_by(|a, b| a.thickness_m.total_cmp(&b.thickness_m));
     let (t0, t1) = (c.first()?.thickness_m, c.last()?.thickness_m);
-    if c.len() < 2 || t1 <= t0 {
-        return None;
-    }
     let (s_lo, s_hi) = system.spacing.ends();
     let (w_lo, w_hi) = system.omega.ends();
     let (w_lo, w_hi) = (w_lo.to_degrees(), w_hi.to_degrees());
+    let row = |verdict: String| SelfConsistent {
+        id: system.id.clone(),
+        body: system.body.as_str().to_string(),
+        spacing_lo_m: s_lo,
+        spacing_hi_m: s_hi,
+        omega_lo_deg: w_lo,
+        omega_hi_deg: w_hi,
+        dem_points: c.len(),
+        min_realizations: c.iter().map(|p| p.realizations).min().unwrap_or(0),
+        dem_t_lo_m: t0,
+        dem_t_hi_m: t1,
+        t_lo_m: None,
+        t_hi_m: None,
+        t_lo_1sd_m: None,
+        t_hi_1sd_m: None,
+        lo_at_edge: false,
+        hi_at_edge: false,
+        dem_omega_lo_deg: None,
+        dem_omega_hi_deg: None,
+        dem_omega_lo_1sd_deg: None,
+        dem_omega_hi_1sd_deg: None,
+        omega_agrees: false,
+        verdict,
+    };
+    if t1 <= t0 {
+        return Some(row(format!(
+            "DEM points at one thickness only ({:.0} m): no curve in T to solve on",
+            t0
+        )));
+    }
     let grid: Vec<f64> = (0..GRID)
         .map(|k| t0 + (t1 - t0) * k as f64 / (GRID - 1) as f64)
         .collect();
@@ -160,16 +188,6 @@ pub fn self_consistent(curve: &[CurvePoint], system: &System) -> Option<SelfCons
         (false, false, _) => "no T in the points' range gives the observed S",
     };
     Some(SelfConsistent {
-        id: system.id.clone(),
-        body: system.body.as_str().to_string(),
-        spacing_lo_m: s_lo,
-        spacing_hi_m: s_hi,
-        omega_lo_deg: w_lo,
-        omega_hi_deg: w_hi,
-        dem_points: c.len(),
-        min_realizations: c.iter().map(|p| p.realizations).min().unwrap_or(0),
-        dem_t_lo_m: t0,
-        dem_t_hi_m: t1,
         t_lo_m: t_lo,
         t_hi_m: t_hi,
         t_lo_1sd_m: e_lo,
@@ -181,7 +199,7 @@ pub fn self_consistent(curve: &[CurvePoint], system: &System) -> Option<SelfCons
         dem_omega_lo_1sd_deg: sd_lo,
         dem_omega_hi_1sd_deg: sd_hi,
         omega_agrees,
-        verdict: verdict.to_string(),
+        ..row(verdict.to_string())
     })
 }
 
@@ -253,7 +271,17 @@ mod tests {
         let r = self_consistent(&wide, &europa()).unwrap();
         assert!(r.omega_agrees, "{r:?}");
         assert_eq!(r.verdict, "S and ω reproduced");
-        assert!(self_consistent(&c[..1], &europa()).is_none());
+        let one = self_consistent(&c[..1], &europa()).unwrap();
+        assert!(
+            one.verdict.contains("one thickness only"),
+            "{}",
+            one.verdict
+        );
+        assert_eq!(
+            (one.t_lo_m, one.t_lo_1sd_m, one.omega_agrees),
+            (None, None, false)
+        );
+        assert!(self_consistent(&[], &europa()).is_none());
     }
 
     #[test]

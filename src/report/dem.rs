@@ -99,6 +99,12 @@ pub struct LongerSet {
     pub intact_fraction: Option<f64>,
 }
 
+/// Fewest longer fractures a realization's set must hold to count as a set [-]: two fractures
+/// give one spacing, which is a pair, not an en-echelon set, and no scatter of S/T to judge it
+/// by. A realization with fewer is counted as one without a mature longer set in a mean over
+/// realizations, and a one-realization dataset point needs as many.
+pub const MIN_SET_FRACTURES: usize = 3;
+
 fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
     let n = sets.len();
     match n {
@@ -135,7 +141,8 @@ fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
 /// packings), in first-seen order. ω and S/T are averaged over the stable realizations that
 /// measured both (over all that measured both when none is stable); their sd is the sd between
 /// those realizations (n − 1) when there are at least two, else the one run's own sd over its
-/// fractures. A config with one run is returned unchanged.
+/// fractures. The longer set is the mean over the realizations whose set holds at least
+/// [`MIN_SET_FRACTURES`] fractures. A config with one run is returned unchanged.
 pub fn aggregate_realizations(runs: &[DemRun]) -> Vec<DemRun> {
     let mut ids: Vec<&str> = Vec::new();
     for r in runs {
@@ -204,7 +211,13 @@ pub fn aggregate_realizations(runs: &[DemRun]) -> Vec<DemRun> {
                     .round() as usize,
                 stable: n_stable >= 1 && 2 * n_stable >= n,
                 wall_s: group.iter().map(|r| r.wall_s).sum(),
-                longer: longer_mean(&group.iter().filter_map(|r| r.longer).collect::<Vec<_>>()),
+                longer: longer_mean(
+                    &group
+                        .iter()
+                        .filter_map(|r| r.longer)
+                        .filter(|l| l.n_fractures >= MIN_SET_FRACTURES)
+                        .collect::<Vec<_>>(),
+                ),
             }
         })
         .collect()
@@ -491,6 +504,41 @@ mod tests {
         });
         let m = aggregate_realizations(&[a, b, c]);
         assert_eq!(m[0].longer.unwrap().intact_fraction, None);
+    }
+
+    #[test]
+    fn a_pair_of_fractures_is_not_a_set_in_the_mean() {
+        // Mars 130 km of stop 33: two runs with 3 fractures near 24°, two pairs near 50–60°
+        let l = |n: usize, w: f64, st: f64| LongerSet {
+            omega_deg: w,
+            omega_sd_deg: Some(1.0),
+            s_over_t: st,
+            s_over_t_sd: Some(0.1),
+            n_fractures: n,
+            offset_over_t: 0.01,
+            realizations: 1,
+            intact_fraction: Some(0.3),
+        };
+        let base = run("mars_T130km", Mode::Pss, 0.0, Some(30.0), Some(2.0));
+        let runs: Vec<DemRun> = [
+            (3, 24.0, 3.2),
+            (2, 59.0, 8.0),
+            (2, 46.0, 5.5),
+            (3, 23.0, 3.0),
+        ]
+        .into_iter()
+        .map(|(n, w, st)| DemRun {
+            longer: Some(l(n, w, st)),
+            ..base.clone()
+        })
+        .collect();
+        let lm = aggregate_realizations(&runs)[0].longer.unwrap();
+        assert_eq!(lm.realizations, 2);
+        assert!((lm.omega_deg - 23.5).abs() < 1e-12, "{}", lm.omega_deg);
+        assert!((lm.s_over_t - 3.1).abs() < 1e-12);
+        // with pairs only, no realization has a set
+        let pairs: Vec<DemRun> = runs.iter().skip(1).take(2).cloned().collect();
+        assert_eq!(aggregate_realizations(&pairs)[0].longer, None);
     }
 
     #[test]

@@ -15,7 +15,7 @@ use anyhow::{Context, Result, bail};
 use super::shear_box::ShearBoxSummary;
 use super::{ExperimentConfig, Log, Outcome, RunRequest, SimConfig, checkpoint, load_config};
 use crate::dataset::{Material, Method, Record};
-use crate::report::dem::{DemRun, LongerSet};
+use crate::report::dem::{DemRun, LongerSet, MIN_SET_FRACTURES};
 
 pub mod guard;
 pub mod tables;
@@ -430,15 +430,11 @@ fn simulate_guarded(req: &RunRequest, r: &PlannedRun) -> Result<ShearBoxSummary>
     }
 }
 
-/// Fewest longer fractures a one-realization dataset point may rest on [-]: two give one
-/// spacing, so no sd of S/T to judge the point by (a mean over realizations has its own sd).
-pub const MIN_POINT_FRACTURES: usize = 3;
-
 /// The dataset row of a config from its realizations' mean, or why there is none. The point is
 /// the **longer set at maturity** (Table 2's S is "the spacing S between the longer ones"),
 /// averaged over the realizations whose tracking found a mature longer set; it is kept when at
-/// least half of the realizations did, and when it has a scatter: [`MIN_POINT_FRACTURES`] in a
-/// single run, or two realizations. The first generation stays in the tables only.
+/// least half of the realizations did, and when it has a scatter: [`MIN_SET_FRACTURES`] in a
+/// single run, or two realizations (each with as many: [`crate::report::dem::aggregate_realizations`]). The first generation stays in the tables only.
 pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, String> {
     let Some(l) = mean.longer else {
         return Err(format!(
@@ -452,9 +448,9 @@ pub fn config_record(mean: &DemRun, seeds: &[Option<u64>]) -> Result<Record, Str
             l.realizations, mean.realizations
         ));
     }
-    if l.s_over_t_sd.is_none() || (l.realizations < 2 && l.n_fractures < MIN_POINT_FRACTURES) {
+    if l.s_over_t_sd.is_none() || (l.realizations < 2 && l.n_fractures < MIN_SET_FRACTURES) {
         return Err(format!(
-            "its longer set has {} fracture(s) in {} realization(s): no scatter to judge it by (a point needs {MIN_POINT_FRACTURES} fractures in one run, or two realizations)",
+            "its longer set has {} fracture(s) in {} realization(s): no scatter to judge it by (a point needs {MIN_SET_FRACTURES} fractures in one run, or two realizations)",
             l.n_fractures, l.realizations
         ));
     }
