@@ -1,12 +1,12 @@
 //! The measurement against hand labels of fields it was not tuned on (issue 23, item 2).
 //!
-//! `tests/fixtures/labelled/` holds, for five Yade fields and two riedel fields, the en-echelon
+//! `tests/fixtures/labelled/` holds, for six Yade fields and two riedel fields, the en-echelon
 //! set labelled by eye without riedel's measurement (segment end points per offset, and their
 //! summary per rule). The issue's tolerances: the count within ±1, ω within 3°, S within 15 %
 //! of the labels' `longer` set, at every labelled offset.
 //!
 //! **Today the measurement does not meet them** (`reports/measure_vs_labels.csv`, made by
-//! `scripts/measure_vs_labels.py`): the spectral method (the default) passes 0 of the 13
+//! `scripts/measure_vs_labels.py`): the spectral method (the default) passes 0 of the 17
 //! `longer` comparisons; it finds fewer fractures than the labels, a lower ω and an S
 //! 1.3–3.0 × theirs: it keeps one fracture per period of a regular comb, where the labelled sets
 //! are irregular. The DBSCAN method, with its default options, finds 0–2 fractures. The
@@ -16,7 +16,9 @@
 //! method's 6.4° and 76 %. On `yade_T100_d10_seed14`, made and labelled after that change, it
 //! passes 0 of 2: 6 and 5 fractures against 11 and 12 labelled, ω 28.8° and 45.2° against 46.1°
 //! and 47.9° (the second within 3°), S 78 and 100 m against 50 and 46 m; the spectral method
-//! finds none there. Over all 15 offsets segments stays closer to the labels than the spectral
+//! finds none there. On `yade_T100_d10_seed15`, labelled blind after that change, it passes 0 of
+//! 2: 7 and 8 fractures against 5 and 6, ω 35.0° and 30.9° against 43.0° and 42.5°, S 73 and
+//! 62 m against 92 and 72 m. Over all 17 offsets segments stays closer to the labels than the spectral
 //! method (`segments_is_closer_to_the_labels_than_the_spectral`, which runs). So the
 //! acceptance test is `#[ignore]`d: it is the acceptance test of a measurement that finds the
 //! set, run with `cargo test --release --test labelled -- --ignored`. A test that checks only
@@ -107,6 +109,16 @@ fn fields() -> Vec<Field> {
             labels: "yade_T100_d10_seed14",
             args: yade(
                 "tests/fixtures/yade_d10_seed14/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
+        // held out from everything: made, then labelled blind, after the segments change
+        Field {
+            labels: "yade_T100_d10_seed15",
+            args: yade(
+                "tests/fixtures/yade_d10_seed15/cracks_shear_box.txt",
                 100.0,
                 "-200,200,-400,400",
             ),
