@@ -105,6 +105,13 @@ pub struct LongerSet {
 /// realizations, and a one-realization dataset point needs as many.
 pub const MIN_SET_FRACTURES: usize = 3;
 
+impl DemRun {
+    /// The run's longer set when it is a set: [`MIN_SET_FRACTURES`] fractures or more.
+    pub fn longer_set(&self) -> Option<LongerSet> {
+        self.longer.filter(|l| l.n_fractures >= MIN_SET_FRACTURES)
+    }
+}
+
 fn longer_mean(sets: &[LongerSet]) -> Option<LongerSet> {
     let n = sets.len();
     match n {
@@ -214,8 +221,7 @@ pub fn aggregate_realizations(runs: &[DemRun]) -> Vec<DemRun> {
                 longer: longer_mean(
                     &group
                         .iter()
-                        .filter_map(|r| r.longer)
-                        .filter(|l| l.n_fractures >= MIN_SET_FRACTURES)
+                        .filter_map(|r| r.longer_set())
                         .collect::<Vec<_>>(),
                 ),
             }

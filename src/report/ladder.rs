@@ -90,8 +90,8 @@ pub fn points(runs: &[DemRun], config: &str, set: Set, q: Quantity) -> Vec<(f64,
                 (Set::FirstGeneration, _) if !r.stable => None,
                 (Set::FirstGeneration, Quantity::OmegaDeg) => r.omega_deg,
                 (Set::FirstGeneration, Quantity::SOverT) => r.s_over_t,
-                (Set::Longer, Quantity::OmegaDeg) => r.longer.map(|l| l.omega_deg),
-                (Set::Longer, Quantity::SOverT) => r.longer.map(|l| l.s_over_t),
+                (Set::Longer, Quantity::OmegaDeg) => r.longer_set().map(|l| l.omega_deg),
+                (Set::Longer, Quantity::SOverT) => r.longer_set().map(|l| l.s_over_t),
             }?;
             Some((x, y))
         })
@@ -543,6 +543,21 @@ mod tests {
             .collect();
         let t = trend(&two, "PSS_Tref", Set::Longer, Quantity::SOverT, 1).unwrap();
         assert!(!t.defined && t.why_not.contains("2 rungs"), "{t:?}");
+    }
+
+    /// A run whose longer set is a pair (2 fractures) gives no longer-set point, as in the
+    /// realization means (`report::dem::MIN_SET_FRACTURES`).
+    #[test]
+    fn a_pair_gives_no_longer_point() {
+        let mut runs: Vec<DemRun> = (0..4u64).map(|s| run("PSS_Tref_d5", 5.0, 2.0, s)).collect();
+        runs[1].longer.as_mut().unwrap().n_fractures = 2;
+        let p = points(&runs, "PSS_Tref", Set::Longer, Quantity::SOverT);
+        assert_eq!(p.len(), 3);
+        // the first generation does not depend on it
+        assert_eq!(
+            points(&runs, "PSS_Tref", Set::FirstGeneration, Quantity::SOverT).len(),
+            4
+        );
     }
 
     /// The figure passes the referee checks with two configurations on five rungs (one rung
