@@ -270,7 +270,7 @@ fn empty_rungs(runs: &[DemRun], configs: &[&str]) -> Vec<String> {
             .collect();
         for (set, what) in [
             (Set::FirstGeneration, "no stable first generation"),
-            (Set::Longer, "no mature longer set"),
+            (Set::Longer, "no mature longer set of 3 fractures or more"),
         ] {
             let have: Vec<f64> = rungs(&points(runs, c, set, Quantity::SOverT))
                 .into_iter()
