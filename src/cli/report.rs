@@ -468,6 +468,14 @@ fn write_body_laws(
             "bodies: {body}'s own law ({reason}); its systems inverted with it (bodies/{body}/thickness.csv)"
         ));
     }
+    let catalogued: Vec<&str> = catalogue.systems.iter().map(|s| s.body.as_str()).collect();
+    for body in crate::report::bodies::bodies_without_points(&catalogued, rows) {
+        let _ = writeln!(
+            table,
+            "{body},{body},0,0,none,\"no DEM point: its boxes made a longer set of {} fractures or more in fewer than half their realizations, or were not run (reports/bodies/table2_dem_vs_paper.csv has the runs)\"",
+            crate::report::dem::MIN_SET_FRACTURES
+        );
+    }
     write_string_atomic(&dir.join("body_laws.csv"), &table)?;
     Ok(())
 }

@@ -356,6 +356,20 @@ pub fn law_groups(rows: &[LawTestRow]) -> Vec<(String, Vec<String>)> {
     groups
 }
 
+/// The bodies of `catalogued` (the catalogue's systems' bodies, any order, repeats allowed) that
+/// have no DEM point in `rows`, in name order: `body_laws.csv` says so for each rather than leave
+/// them out in silence.
+pub fn bodies_without_points(catalogued: &[&str], rows: &[LawTestRow]) -> Vec<String> {
+    let mut v: Vec<String> = catalogued
+        .iter()
+        .filter(|b| !rows.iter().any(|r| r.body == **b))
+        .map(|b| b.to_string())
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -508,6 +522,13 @@ mod tests {
         assert_eq!(g[1].1, ["europa"]);
         // one body per material: nothing pooled
         assert_eq!(law_groups(&rows[..2]).len(), 2);
+        // a catalogued body with no point is named once; one with points is not
+        let catalogued = ["mars", "enceladus", "earth", "enceladus"];
+        assert_eq!(bodies_without_points(&catalogued, &rows), ["enceladus"]);
+        assert_eq!(
+            bodies_without_points(&catalogued, &rows[..2]),
+            ["enceladus", "mars"]
+        );
     }
 
     #[test]
