@@ -15,7 +15,7 @@ fields={
  'yade_T100_d10_seed13':dict(yade='tests/fixtures/yade_d10_seed13/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed13/summary.json',offs=[0.3,0.5]),
  # held out from the segments change of 2026-12-23 (flanks at w): made and labelled after it
  'yade_T100_d10_seed14':dict(yade='tests/fixtures/yade_d10_seed14/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed14/summary.json',offs=[0.3,0.5]),
- # held out from everything: made and labelled blind after the last segments change (2026-12-23, labels 2026-12-23 evening)
+ # held out from the segments method as shipped: made and labelled blind after its last change (two variants were then tried on it: docs/dem.md)
  'yade_T100_d10_seed15':dict(yade='tests/fixtures/yade_d10_seed15/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed15/summary.json',offs=[0.3,0.5]),
  'riedel_PSS_Tref_d7_seed1':dict(run='tests/fixtures/labelled/riedel_PSS_Tref_d7_seed1',offs=[0.5,1.0]),
  'riedel_TT_20_d7_seed1':dict(run='tests/fixtures/labelled/riedel_TT_20_d7_seed1',offs=[0.5,1.0]),

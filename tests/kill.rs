@@ -11,7 +11,7 @@ use std::fs;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use common::{TINY_BOX, command, files, ok, riedel};
+use common::{TINY_BOX, command, differing, files, ok, riedel};
 
 /// A small deterministic generator for the kill moments (the test is reproducible).
 struct Lcg(u64);
@@ -107,7 +107,7 @@ fn kill_many(
         riedel::io::remove_stale_temporaries(&d.path().join("sims/cache"));
         let left = leftovers(d.path());
         assert!(left.is_empty(), "{name}, kill {k} at {at:?}: left {left:?}");
-        let mut now = snapshot(d.path());
+        let now = snapshot(d.path());
         // Killed while measuring: the run's set is still the old one, beside the last step's
         // checkpoint (written before the measurement, by design). Running the command again
         // continues from it and must end with the new set.
@@ -129,11 +129,7 @@ fn kill_many(
             ok(riedel(d.path(), &again));
             // the manifests differ only in the command line they record (`--resume`)
             let (now, new) = (without_args(snapshot(d.path())), without_args(new.clone()));
-            let diff: Vec<_> = now
-                .keys()
-                .chain(new.keys())
-                .filter(|f| now.get(*f) != new.get(*f))
-                .collect();
+            let diff = differing(&now, &new);
             assert!(
                 diff.is_empty(),
                 "{name}, kill {k} at {at:?}: resuming did not end with the new set: {diff:?}"

@@ -114,7 +114,8 @@ fn fields() -> Vec<Field> {
             ),
             offsets_m: &[0.3, 0.5],
         },
-        // held out from everything: made, then labelled blind, after the segments change
+        // held out from the segments method as shipped: made, then labelled blind, after its
+        // last change (two variants were then tried on it and rejected: docs/dem.md)
         Field {
             labels: "yade_T100_d10_seed15",
             args: yade(

@@ -11,7 +11,7 @@ use std::fs;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use common::{TINY_BOX, command, files, ok, riedel};
+use common::{TINY_BOX, command, differing, files, ok, riedel};
 
 /// The tiny box driven further, so that a run lasts long enough to be interrupted.
 fn config(offset_m: f64) -> String {
@@ -52,11 +52,7 @@ fn comparable(out: &Path) -> BTreeMap<String, Vec<u8>> {
 
 /// The two file sets are equal; else name the files that differ (not their bytes).
 fn same(got: &BTreeMap<String, Vec<u8>>, want: &BTreeMap<String, Vec<u8>>, what: &str) {
-    let differ: Vec<&String> = got
-        .keys()
-        .chain(want.keys())
-        .filter(|k| got.get(*k) != want.get(*k))
-        .collect();
+    let differ = differing(got, want);
     assert!(
         differ.is_empty(),
         "{what}: files differ from the uninterrupted run: {differ:?}"

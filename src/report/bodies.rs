@@ -10,8 +10,7 @@
 //!            realization: the sd over the fractures of that run, and the row says so)
 //! outside    the interval (S/T)‾ ± sd does not meet the band at ω̄
 //! uninformative  the interval covers the whole band: it would be inside whatever the band
-//!            (Mars's boxes at 90 and 130 km: realizations of 2–3 fractures whose ω differ by
-//!            up to 50°)
+//!            (Enceladus 11 km: three realizations, S/T 2.39 ± 1.15 against a band 2.34–3.44)
 //! ```
 //! A point outside the band beyond its scatter says the law, as fitted to the paper's points,
 //! does not describe the body's box at that Π_t; one inside says nothing against it.

@@ -95,6 +95,22 @@ pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     out
 }
 
+/// The files present in one of two file sets and not the same in the other (names only),
+/// sorted and without repeats.
+pub fn differing<'a, V: PartialEq>(
+    a: &'a BTreeMap<String, V>,
+    b: &'a BTreeMap<String, V>,
+) -> Vec<&'a String> {
+    let mut v: Vec<&String> = a
+        .keys()
+        .chain(b.keys())
+        .filter(|k| a.get(*k) != b.get(*k))
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
 /// Every SVG under `dir`: no two texts overlap and none leaves the canvas
 /// (`riedel::report::svg::text_problems`); the number of figures checked.
 pub fn assert_figures_readable(dir: &Path) -> usize {
