@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Issue 23 item 2: riedel's measurement (both methods, default options) against the hand labels
 of tests/fixtures/labelled/ (made without the measurement), at every labelled offset and for the
-labels' `longer` rules. Tolerances of the issue: count within ±1, ω within 3°, S within 15 %.
+labels' `longer` rules (and, where a field has one, the `longer` set of its second labeller,
+rule `second_labeller_longer`). Tolerances of the issue: count within ±1, ω within 3°, S within 15 %.
 Usage: RIEDEL=target/release/riedel [METHODS=spectral,dbscan,segments] [EXTRA='key = value;...'] python3 scripts/measure_vs_labels.py reports/measure_vs_labels.csv
 (measure outputs go to /tmp/lab/)."""
 import json,subprocess,csv,sys,os
@@ -27,6 +28,11 @@ extra=[e.strip() for e in os.environ.get('EXTRA','').split(';') if e.strip()]
 for method in methods:
  for name,f in fields.items():
      lab={ (float(r['offset_m']),r['rule']):r for r in csv.DictReader(open(f'tests/fixtures/labelled/{name}/label_summary.csv'))}
+     # a second, blind labelling of the field (scripts/label_stability.py compares the two)
+     second=f'tests/fixtures/labelled/{name}/second_labeller/label_summary.csv'
+     if os.path.exists(second):
+         for r in csv.DictReader(open(second)):
+             if r['rule']=='longer': lab[(float(r['offset_m']),'second_labeller_longer')]=r
      for off in f['offs']:
          out=f'/tmp/lab/{name}_{off}_{method}'
          opt=f'/tmp/lab/opt_{method}.toml'
@@ -42,7 +48,7 @@ for method in methods:
          n=m['n_longer'] if method=='dbscan' else m['n_fractures']
          om=m['omega_mean_deg']; S=m['spacing_mean_m']
          res=[]
-         for rule in ('longer','chained_longer(D09+D11)','longer_confidence_high_medium'):
+         for rule in ('longer','chained_longer(D09+D11)','longer_confidence_high_medium','second_labeller_longer'):
              if (off,rule) not in lab: continue
              L=lab[(off,rule)]
              ln,lo,ls=int(L['n_fractures']),float(L['omega_deg_mean']),float(L['spacing_m_mean'])

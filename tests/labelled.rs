@@ -270,6 +270,51 @@ fn segments_is_closer_to_the_labels_than_the_spectral() {
 }
 
 #[test]
+fn segments_lies_within_two_labellers_more_often_than_the_spectral() {
+    // Four Yade fields have a second, blind labelling (`second_labeller/`, made on 2026-12-23
+    // after every constant of both methods was fixed, by labellers who saw neither the first
+    // labels nor any measurement). The two labellers agree within the issue's tolerances on 0
+    // of their 8 offsets (`scripts/label_stability.py`). Held here: the number of offsets
+    // where a method's (n, ω, S) lies within the two labellers' span widened by the
+    // tolerances (n ± 1, ω ± 3°, S −15 %/+15 %) is larger for segments than for the spectral
+    // method (5 and 0 of 8 when written).
+    let tmp = tempfile::tempdir().unwrap();
+    let mut inside = std::collections::BTreeMap::<&str, usize>::new();
+    let mut offsets = 0;
+    for f in fields() {
+        let dir = root().join("tests/fixtures/labelled").join(f.labels);
+        let second = dir.join("second_labeller");
+        if !second.join("label_summary.csv").exists() {
+            continue;
+        }
+        for &o in f.offsets_m {
+            offsets += 1;
+            let (a, b) = (label(&dir, o), label(&second, o));
+            for method in ["segments", "spectral"] {
+                let (n, w, s) = measured(&f, o, method, tmp.path());
+                let ok = n >= a.0.min(b.0) - COUNT_TOL
+                    && n <= a.0.max(b.0) + COUNT_TOL
+                    && w.is_some_and(|w| {
+                        w >= a.1.min(b.1) - OMEGA_TOL_DEG && w <= a.1.max(b.1) + OMEGA_TOL_DEG
+                    })
+                    && s.is_some_and(|s| {
+                        s >= (1.0 - SPACING_TOL) * a.2.min(b.2)
+                            && s <= (1.0 + SPACING_TOL) * a.2.max(b.2)
+                    });
+                *inside.entry(method).or_default() += usize::from(ok);
+            }
+        }
+    }
+    assert!(offsets >= 8, "{offsets} doubly labelled offsets");
+    assert!(
+        inside["segments"] > inside["spectral"],
+        "within the labellers' span: segments {}, spectral {} of {offsets}",
+        inside["segments"],
+        inside["spectral"]
+    );
+}
+
+#[test]
 #[ignore = "the measurement misses the labelled sets today (issue 23 item 2; reports/measure_vs_labels.csv)"]
 fn the_measurement_finds_the_labelled_set() {
     let tmp = tempfile::tempdir().unwrap();

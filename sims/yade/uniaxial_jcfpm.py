@@ -3,6 +3,8 @@
 # Run from the repository root: LOADING=compression yade -n -x sims/yade/uniaxial_jcfpm.py
 # (or LOADING=tension).
 # Writes sims/out/yade_<loading>/{summary.json, stress_strain.csv, cracks_<loading>.txt}.
+# Optional environment (defaults: Table 1 and the reference prism): GAMMA (interaction range),
+# DT_FACTOR (dt = DT_FACTOR·min(r)/√(E/ρ), default 0.5), PACKING (a packing CSV x,y,z,r from the repository root), OUT (the output folder).
 import json, math, os, time
 from yade import O
 from yade.wrapper import *
@@ -10,14 +12,16 @@ from yade import utils
 
 loading = os.environ.get('LOADING', 'compression')
 root = os.getcwd()
-out = os.path.join(root, 'sims', 'out', 'yade_' + loading)
+out = os.environ.get('OUT', os.path.join(root, 'sims', 'out', 'yade_' + loading))
 os.makedirs(out, exist_ok=True)
-E, rho, ksr, phi, t, c, gamma = 15e9, 2500.0, 0.3, 18.0, 4.5e6, 45e6, 1.3
+E, rho, ksr, phi, t, c = 15e9, 2500.0, 0.3, 18.0, 4.5e6, 45e6
+gamma = float(os.environ.get('GAMMA', '1.3'))
+packing = os.environ.get('PACKING', os.path.join('sims', 'packings', 'uniax_packing.csv'))
 rate = 0.5
 O.materials.append(JCFpmMat(type=1, young=E, poisson=ksr, frictionAngle=math.radians(phi),
                             residualFrictionAngle=math.radians(phi), density=rho,
                             tensileStrength=t, cohesion=c, label='mat'))
-rows = [l.strip().split(',') for l in open(os.path.join(root, 'sims', 'packings', 'uniax_packing.csv'))][1:]
+rows = [l.strip().split(',') for l in open(os.path.join(root, packing))][1:]
 for x, y, z, r in rows:
     O.bodies.append(utils.sphere((float(x), float(y), float(z)), float(r), material='mat'))
 zs = [b.state.pos[2] for b in O.bodies]
@@ -43,7 +47,7 @@ O.engines = [
                     [Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM(recordCracks=True, Key=loading, label='law')]),
     NewtonIntegrator(damping=0.4),
 ]
-O.dt = 0.5 * min(rs) / math.sqrt(E / rho)
+O.dt = float(os.environ.get('DT_FACTOR', '0.5')) * min(rs) / math.sqrt(E / rho)
 os.chdir(out)  # the crack file cracks_<Key>.txt goes to the working directory
 O.step()
 aabb.aabbEnlargeFactor = 1.0
@@ -71,7 +75,7 @@ with open(os.path.join(out, 'stress_strain.csv'), 'w') as f:
     f.write('step,time_s,strain,stress_pa,cracks_tensile,cracks_shear\n')
     for r in samples:
         f.write(','.join(str(x) for x in r) + '\n')
-json.dump(dict(particles=len(O.bodies), bonds=n_bonds, steps=O.iter, wall_s=wall,
+json.dump(dict(interaction_range=gamma, particles=len(O.bodies), bonds=n_bonds, steps=O.iter, wall_s=wall,
                ns_per_bond_step=wall * 1e9 / (O.iter * n_bonds), young_modulus_pa=Ey,
                peak_stress_pa=peak, strain_at_peak=peak_s[2], cracks_tensile=peak_s[4],
                cracks_shear=peak_s[5], n_bottom=len(bottom), n_top=len(top), dt_s=O.dt),

@@ -171,6 +171,14 @@ pub struct CalibrationSpec {
     /// diameters across with γ_int = 1.3; docs/results.md, "Materials").
     #[serde(default = "d_true")]
     pub fit_ucs: bool,
+    /// When set, the bond cohesion follows the bond tensile strength, c = this · t, at every
+    /// evaluation [1]; otherwise c stays at the start's (Table 1's 45 MPa by default). The
+    /// paper's Table 1 has c/t = 10. A strong rock calibrated with c held at 45 MPa while t
+    /// rises to 17–19 MPa has c/t ≈ 2.5: its bonds then fail in shear under compression and
+    /// cap the UCS (on the granite prism, ks/kn 0.3: UCS 86.6 MPa at c = 45 MPa, 99.3 MPa at
+    /// c = 10·t; docs/bodies.md).
+    #[serde(default)]
+    pub cohesion_over_tensile: Option<f64>,
 }
 
 fn d_true() -> bool {
@@ -211,6 +219,11 @@ impl CalibrationSpec {
         }
         if self.time.gravity_m_s2 != [0.0; 3] {
             bail!("time.gravity_m_s2 must be 0: the prism is tested without gravity");
+        }
+        if let Some(r) = self.cohesion_over_tensile
+            && !(r.is_finite() && r > 0.0)
+        {
+            bail!("cohesion_over_tensile = {r} must be a positive number");
         }
         if self.max_evaluations == 0 || self.max_evaluations > 100 {
             bail!(
@@ -277,11 +290,15 @@ fn params_of(m: &Material) -> Vector3<f64> {
     )
 }
 
-fn material_of(x: &Vector3<f64>, base: &Material) -> Material {
+/// The material at micro-parameters `x` (logs), the rest from `base`; with `c_over_t` the
+/// cohesion is c_over_t · t [Pa].
+fn material_of(x: &Vector3<f64>, base: &Material, c_over_t: Option<f64>) -> Material {
+    let tensile_strength_pa = x[1].exp();
     Material {
         young_modulus_pa: x[0].exp(),
-        tensile_strength_pa: x[1].exp(),
+        tensile_strength_pa,
         ks_over_kn: x[2].exp(),
+        cohesion_pa: c_over_t.map_or(base.cohesion_pa, |r| r * tensile_strength_pa),
         ..*base
     }
 }
@@ -330,7 +347,7 @@ impl Uniaxial<'_> {
     }
 
     fn evaluate(&mut self, x: &Vector3<f64>) -> Result<Vector3<f64>> {
-        let material = material_of(x, &self.spec.start);
+        let material = material_of(x, &self.spec.start, self.spec.cohesion_over_tensile);
         material.validate()?;
         let (compression, compression_curve) = self.run(material, Loading::Compression)?;
         let (tension, tension_curve) = self.run(material, Loading::Tension)?;
@@ -584,10 +601,30 @@ mod tests {
     #[test]
     fn params_round_trip_through_logs() {
         let m = Material::default();
-        let back = material_of(&params_of(&m), &m);
+        let back = material_of(&params_of(&m), &m, None);
         assert!((back.young_modulus_pa / m.young_modulus_pa - 1.0).abs() < 1e-12);
         assert!((back.ks_over_kn / m.ks_over_kn - 1.0).abs() < 1e-12);
         assert_eq!(back.cohesion_pa, m.cohesion_pa);
+    }
+
+    #[test]
+    fn cohesion_follows_the_tensile_strength_when_tied() {
+        let m = Material::default();
+        let mut x = params_of(&m);
+        x[1] += 2f64.ln(); // t doubled
+        let held = material_of(&x, &m, None);
+        assert_eq!(held.cohesion_pa, m.cohesion_pa);
+        let tied = material_of(&x, &m, Some(10.0));
+        assert!((tied.tensile_strength_pa / (2.0 * m.tensile_strength_pa) - 1.0).abs() < 1e-12);
+        assert!((tied.cohesion_pa / (10.0 * tied.tensile_strength_pa) - 1.0).abs() < 1e-12);
+        let ok = "[target]\nyoungs_modulus_pa = 1e10\ntensile_strength_pa = 3e6\nucs_pa = 2e7\n[prism]\ndiameters_across = 5\n";
+        for bad in ["-1.0", "0.0", "nan"] {
+            let text = format!("cohesion_over_tensile = {bad}\n{ok}");
+            let e = CalibrationSpec::from_toml_str(&text).unwrap_err().to_string();
+            assert!(e.contains("cohesion_over_tensile"), "{e}");
+        }
+        let s = CalibrationSpec::from_toml_str(&format!("cohesion_over_tensile = 10\n{ok}")).unwrap();
+        assert_eq!(s.cohesion_over_tensile, Some(10.0));
     }
 
     #[test]
