@@ -620,10 +620,13 @@ mod tests {
         let ok = "[target]\nyoungs_modulus_pa = 1e10\ntensile_strength_pa = 3e6\nucs_pa = 2e7\n[prism]\ndiameters_across = 5\n";
         for bad in ["-1.0", "0.0", "nan"] {
             let text = format!("cohesion_over_tensile = {bad}\n{ok}");
-            let e = CalibrationSpec::from_toml_str(&text).unwrap_err().to_string();
+            let e = CalibrationSpec::from_toml_str(&text)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("cohesion_over_tensile"), "{e}");
         }
-        let s = CalibrationSpec::from_toml_str(&format!("cohesion_over_tensile = 10\n{ok}")).unwrap();
+        let s =
+            CalibrationSpec::from_toml_str(&format!("cohesion_over_tensile = 10\n{ok}")).unwrap();
         assert_eq!(s.cohesion_over_tensile, Some(10.0));
     }
 
