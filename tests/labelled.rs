@@ -23,6 +23,12 @@
 //! acceptance test is `#[ignore]`d: it is the acceptance test of a measurement that finds the
 //! set, run with `cargo test --release --test labelled -- --ignored`. A test that checks only
 //! what passes today would say nothing.
+//!
+//! Four of the Yade fields were labelled a second time, blind (`second_labeller/`): the two
+//! labellers agree within those tolerances on 0 of 8 offsets (`scripts/label_stability.py`),
+//! so the tolerances are finer than the labels reproduce. What is held instead is a comparison
+//! on the doubly labelled offsets: the measurement within the labellers' span
+//! (`segments_lies_within_two_labellers_more_often_than_the_spectral`).
 
 mod common;
 
