@@ -2,7 +2,8 @@
 """Write the shear-box configs of the bodies (issue 24): for each body of sims/bodies/bodies.toml
 and each of its thicknesses, sims/bodies/<body>/<body>_T<km>km.toml — the standard box of
 sims/table2/PSS_Tref.toml (T = 100 m, 10 diameters across T, W = 4 T, L = 1204.8 m, pure
-strike-slip) made of the body's calibrated material (sims/materials/<material>/material.toml,
+strike-slip) made of the body's calibrated material (sims/materials/<calibration>/material.toml, the
+material's `calibration` in bodies.toml, default its name;
 with the [time] of its calibration) and standing for the body through [body] (its gravity then
 set by the body's Π_t; src/sim/body.rs). The drive's offsets scale with the material's strain at
 failure σ_t/E against the paper's Table 1 material at the same resolution (the reference box's
@@ -20,13 +21,14 @@ base = open("sims/table2/PSS_Tref.toml").read()
 packing = base[base.index("[packing.shear_box]"):base.index("[time]")].strip()
 for b in bodies["body"]:
     m = mats[b["material"]]
-    mdir = os.path.join("sims/materials", m["name"])
+    calib = m.get("calibration", m["name"])
+    mdir = os.path.join("sims/materials", calib)
     cal = json.load(open(os.path.join(mdir, "calibration.json")))
     if not cal["converged"]:
         print(f"{b['name']}: material {m['name']} is not calibrated within the tolerance", file=sys.stderr)
     mat_toml = open(os.path.join(mdir, "material.toml" if cal["converged"] else "material_not_converged.toml")).read()
     mat_table = mat_toml[mat_toml.index("[material]"):].strip()
-    spec = tomllib.load(open(os.path.join("sims/materials", m["name"] + ".toml"), "rb"))
+    spec = tomllib.load(open(os.path.join("sims/materials", calib + ".toml"), "rb"))
     time = spec.get("time", {})
     q = cal["measured"]
     f = (q["tensile_strength_pa"] / q["youngs_modulus_pa"]) / (REF_SIGMA_T / REF_E)
@@ -37,7 +39,7 @@ for b in bodies["body"]:
         text = f"""# {b['name'].capitalize()}: the standard shear box (sims/table2/PSS_Tref.toml: T = 100 m, 10
 # diameters across T, W = 4 T, pure strike-slip) made of {m['name']} and standing for a brittle layer
 # {t_km:g} km thick, Π_t = ρgT/σ_t = {pi_t:.4g} (the box's gravity is set from it: [body]).
-# Written by scripts/body_configs.py from sims/bodies/bodies.toml and sims/materials/{m['name']}/.
+# Written by scripts/body_configs.py from sims/bodies/bodies.toml and sims/materials/{calib}/.
 # Offsets × {f:.4f} (the material's σ_t/E over Table 1's): the fractures form at comparable points.
 # Run: riedel sweep sims/bodies/{b['name']}/*.toml --seeds 1-4 --out sims/out/bodies --reports reports/bodies/{b['name']}
 
