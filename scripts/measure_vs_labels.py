@@ -18,6 +18,8 @@ fields={
  'yade_T100_d10_seed14':dict(yade='tests/fixtures/yade_d10_seed14/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed14/summary.json',offs=[0.3,0.5]),
  # held out from the segments method as shipped: made and labelled blind after its last change (two variants were then tried on it: docs/dem.md)
  'yade_T100_d10_seed15':dict(yade='tests/fixtures/yade_d10_seed15/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed15/summary.json',offs=[0.3,0.5]),
+ # the held-out test of 2026-12-23 (tests/fixtures/labelled/README.md): labelled twice, blind, then measured once
+ 'yade_T100_d10_seed16':dict(yade='tests/fixtures/yade_d10_seed16/cracks_shear_box.txt',top=100,T=100,box='-200,200,-400,400',sumf='tests/fixtures/yade_d10_seed16/summary.json',offs=[0.3,0.5]),
  'riedel_PSS_Tref_d7_seed1':dict(run='tests/fixtures/labelled/riedel_PSS_Tref_d7_seed1',offs=[0.5,1.0]),
  'riedel_TT_20_d7_seed1':dict(run='tests/fixtures/labelled/riedel_TT_20_d7_seed1',offs=[0.5,1.0]),
 }

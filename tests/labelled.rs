@@ -6,9 +6,9 @@
 //! of the labels' `longer` set, at every labelled offset.
 //!
 //! **Today the measurement does not meet them** (`reports/measure_vs_labels.csv`, made by
-//! `scripts/measure_vs_labels.py`): the spectral method (the default) passes 0 of the 17
+//! `scripts/measure_vs_labels.py`): the spectral method (the default) passes 0 of the 19
 //! `longer` comparisons; it finds fewer fractures than the labels, a lower ω and an S
-//! 1.3–3.0 × theirs: it keeps one fracture per period of a regular comb, where the labelled sets
+//! 1.3–3.8 × theirs: it keeps one fracture per period of a regular comb, where the labelled sets
 //! are irregular. The DBSCAN method, with its default options, finds 0–2 fractures. The
 //! `segments` method (an option) moved its flanks to w on 2026-12-23, a change chosen on the
 //! first six fields (the held-out seed 13 included, so all six are in-sample for it now): there
@@ -24,9 +24,11 @@
 //! set, run with `cargo test --release --test labelled -- --ignored`. A test that checks only
 //! what passes today would say nothing.
 //!
-//! Four of the Yade fields were labelled a second time, blind (`second_labeller/`): the two
-//! labellers agree within those tolerances on 0 of 8 offsets (`scripts/label_stability.py`),
-//! so the tolerances are finer than the labels reproduce. What is held instead is a comparison
+//! Five of the Yade fields were labelled a second time, blind (`second_labeller/`): the two
+//! labellers agree within those tolerances on 1 of 10 offsets (`scripts/label_stability.py`),
+//! so the tolerances are finer than the labels reproduce. Seed 16 was labelled twice before it
+//! was first measured, both methods as shipped: spectral 4 fractures at ω 22°, S 182 m;
+//! segments 11 and 9 at ω 37–39°, S 54–68 m, against 4 and 7–9 labelled at 43–49°, S 49–98 m. What is held instead is a comparison
 //! on the doubly labelled offsets: the measurement within the labellers' span
 //! (`segments_lies_within_two_labellers_more_often_than_the_spectral`).
 
@@ -131,6 +133,17 @@ fn fields() -> Vec<Field> {
             ),
             offsets_m: &[0.3, 0.5],
         },
+        // the held-out test of 2026-12-23 (tests/fixtures/labelled/README.md): labelled twice,
+        // blind, then measured once with both methods as they were; neither was changed after
+        Field {
+            labels: "yade_T100_d10_seed16",
+            args: yade(
+                "tests/fixtures/yade_d10_seed16/cracks_shear_box.txt",
+                100.0,
+                "-200,200,-400,400",
+            ),
+            offsets_m: &[0.3, 0.5],
+        },
         Field {
             labels: "riedel_PSS_Tref_d7_seed1",
             args: vec![
@@ -229,9 +242,9 @@ fn an_unknown_method_is_refused_by_name() {
 fn segments_is_closer_to_the_labels_than_the_spectral() {
     // What the segments method was added for, held over every labelled offset: its median
     // relative spacing error and its median ω error are below the spectral method's, and its
-    // count is within ±1 of the labels' at more offsets. Measured on the 15 offsets of the seven
-    // fields (`scripts/measure_vs_labels.py`): S 0.17 against 0.99, ω 2.7° against 6.6°, count
-    // 8 against 4. Before its flanks moved to w (2026-12-23) its ω error was 7.7° on the first
+    // count is within ±1 of the labels' at more offsets. Measured on the 19 offsets of the nine
+    // fields (`scripts/measure_vs_labels.py`, seed 16 included): S 0.20 against 1.0, ω 3.4°
+    // against 8.9°, count 8 against 5 (on the first 15: 0.17/0.99, 2.7°/6.6°, 8/4). Before its flanks moved to w (2026-12-23) its ω error was 7.7° on the first
     // 13, above the spectral's 6.4°: this test would have failed. A missing spacing counts as an
     // error of 1, a missing ω as 90°.
     let tmp = tempfile::tempdir().unwrap();
@@ -283,7 +296,7 @@ fn segments_lies_within_two_labellers_more_often_than_the_spectral() {
     // of their 8 offsets (`scripts/label_stability.py`). Held here: the number of offsets
     // where a method's (n, ω, S) lies within the two labellers' span widened by the
     // tolerances (n ± 1, ω ± 3°, S −15 %/+15 %) is larger for segments than for the spectral
-    // method (5 and 0 of 8 when written).
+    // method (5 and 0 of 10 when written; on the held-out seed 16, 0 and 0 of 2).
     let tmp = tempfile::tempdir().unwrap();
     let mut inside = std::collections::BTreeMap::<&str, usize>::new();
     let mut offsets = 0;
@@ -311,7 +324,7 @@ fn segments_lies_within_two_labellers_more_often_than_the_spectral() {
             }
         }
     }
-    assert!(offsets >= 8, "{offsets} doubly labelled offsets");
+    assert!(offsets >= 10, "{offsets} doubly labelled offsets");
     assert!(
         inside["segments"] > inside["spectral"],
         "within the labellers' span: segments {}, spectral {} of {offsets}",
