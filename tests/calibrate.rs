@@ -112,3 +112,45 @@ fn without_a_ucs_target_ks_over_kn_is_held_and_the_ucs_reported() {
     let mat = std::fs::read_to_string(tmp.path().join("no_ucs/material.toml")).unwrap();
     assert!(mat.contains("not a target"), "{mat}");
 }
+
+#[test]
+fn a_cohesion_tied_to_the_tensile_strength_lifts_the_cap_on_the_ucs() {
+    // A strong rock (t 17 MPa) with ks/kn 0.6: with the cohesion held at Table 1's 45 MPa
+    // (c/t 2.6) its bonds fail in shear under compression and the UCS is capped; with c = 10·t
+    // (Table 1's ratio) it is not (the granite prism: UCS/σ_t 8.2 against 14.1, docs/bodies.md).
+    // Then a calibration with `cohesion_over_tensile = 10` from a start a few % off converges
+    // on that UCS and writes c = 10·t.
+    let tmp = tempfile::tempdir().unwrap();
+    let start = |c: f64| {
+        format!(
+            "[start]\nyoung_modulus_pa = 4.88e10\ntensile_strength_pa = 1.7e7\nks_over_kn = 0.6\ncohesion_pa = {c}\n"
+        )
+    };
+    let targets = "[target]\nyoungs_modulus_pa = 3.5e10\ntensile_strength_pa = 1.3e7\nucs_pa = 1.6e8\n";
+    let tied = measure(tmp.path(), "tied", &format!("{targets}{PRISM}{}", start(1.7e8)));
+    let held = measure(tmp.path(), "held", &format!("{targets}{PRISM}{}", start(45e6)));
+    let (u_tied, u_held) = (measured(&tied, "ucs_pa"), measured(&held, "ucs_pa"));
+    assert!(
+        u_held < 0.8 * u_tied,
+        "UCS with c = 45 MPa {u_held:e} against c = 10·t {u_tied:e}"
+    );
+    let (e, s) = (
+        measured(&tied, "youngs_modulus_pa"),
+        measured(&tied, "tensile_strength_pa"),
+    );
+    let c = calibrate(
+        tmp.path(),
+        "calibrated",
+        &format!(
+            "cohesion_over_tensile = 10.0\n[target]\nyoungs_modulus_pa = {e}\ntensile_strength_pa = {s}\nucs_pa = {u_tied}\n{PRISM}[start]\nyoung_modulus_pa = 5.1e10\ntensile_strength_pa = 1.62e7\nks_over_kn = 0.55\n"
+        ),
+    );
+    assert_eq!(c["converged"], true, "{c}");
+    assert!((measured(&c, "ucs_pa") / u_tied - 1.0).abs() <= 0.02, "{c}");
+    let m = &c["material"];
+    let (t, coh) = (
+        m["tensile_strength_pa"].as_f64().unwrap(),
+        m["cohesion_pa"].as_f64().unwrap(),
+    );
+    assert!((coh / (10.0 * t) - 1.0).abs() < 1e-12, "c {coh} t {t}");
+}

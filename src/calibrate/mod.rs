@@ -13,14 +13,16 @@
 //! J_{k+1} = J_k + (Δr − J_k Δx) Δxᵀ / ΔxᵀΔx  J_0 = I
 //! stop    max_i |exp(r_i) − 1| ≤ tolerance   (default 2 %)
 //! ```
-//! Why ks/kn and not the cohesion c for the UCS: with γ_int = 1.3 the bonds of a compressed
-//! prism break in tension, never in shear, so the UCS does not depend on c at all (on a prism
-//! of 7 diameters across, UCS 25.13 MPa with c = 45 and with c = 200 MPa, for φ = 18° and 35°
-//! alike), and UCS/σ_t stays ≈ 7; the shear stiffness ks/kn sets it (ks/kn 0.1, 0.3, 0.6, 1.0:
-//! UCS/σ_t 4.8, 7.0, 15.0, 15.4 on that prism; docs/results.md, "Materials"). J_0 = I is the
-//! model's own first-order scaling (E ∝ E_micro, σ_t ∝ t, UCS/σ_t rising with ks/kn); the
-//! cross-terms are learnt by the Broyden updates. A ratio above ≈ 15 is out of reach at
-//! γ_int = 1.3. A larger ks/kn stiffens the contacts: with the `p_wave` time-step rule the step
+//! Why ks/kn and not the cohesion c for the UCS: with γ_int = 1.3 and Table 1's c/t = 10 the
+//! bonds of a compressed prism break in tension, never in shear, so the UCS does not depend on
+//! c (on a prism of 7 diameters across, UCS 25.13 MPa with c = 45 and with c = 200 MPa, for
+//! φ = 18° and 35° alike); the shear stiffness ks/kn sets UCS/σ_t (ks/kn 0.1, 0.3, 0.6, 1.0:
+//! 4.8, 7.0, 15.0, 15.4 on that prism; docs/results.md, "Materials"). That holds only while c
+//! is well above t: a strong rock whose t rises to 17 MPa with c held at 45 MPa (c/t 2.6) fails
+//! in shear and caps the ratio near 8, so `cohesion_over_tensile` ties c to t (the granite
+//! prism at c = 10·t: UCS/σ_t 7.6, 14.1, 18.3 at ks/kn 0.3, 0.68, 1.0; docs/bodies.md). J_0 = I
+//! is the model's own first-order scaling (E ∝ E_micro, σ_t ∝ t, UCS/σ_t rising with ks/kn);
+//! the cross-terms are learnt by the Broyden updates. A larger ks/kn stiffens the contacts: with the `p_wave` time-step rule the step
 //! may then exceed the critical one, so the runs here take the `critical` rule when `[time]`
 //! says so (a shear box of the material must use the same `[time]`). Every evaluation (both
 //! runs, their summaries and loading curves) is handed back to the caller, which keeps them
@@ -167,8 +169,9 @@ pub struct CalibrationSpec {
     pub time: crate::sim::TimeConfig,
     /// Whether the UCS is a target. Default true. With false, ks/kn is held at the start's and
     /// only E and σ_t are solved for; the UCS is measured and reported beside its target but
-    /// not driven — for materials whose UCS/σ_t the model cannot reach (≈ 8 at most at 10
-    /// diameters across with γ_int = 1.3; docs/results.md, "Materials").
+    /// not driven — for materials whose UCS/σ_t the model cannot reach with the cohesion given
+    /// (with c held at 45 MPa and t ≈ 17 MPa, ≈ 8 at most at 10 diameters across; tie c to t
+    /// with `cohesion_over_tensile` first; docs/bodies.md).
     #[serde(default = "d_true")]
     pub fit_ucs: bool,
     /// When set, the bond cohesion follows the bond tensile strength, c = this · t, at every
