@@ -126,9 +126,18 @@ fn a_cohesion_tied_to_the_tensile_strength_lifts_the_cap_on_the_ucs() {
             "[start]\nyoung_modulus_pa = 4.88e10\ntensile_strength_pa = 1.7e7\nks_over_kn = 0.6\ncohesion_pa = {c}\n"
         )
     };
-    let targets = "[target]\nyoungs_modulus_pa = 3.5e10\ntensile_strength_pa = 1.3e7\nucs_pa = 1.6e8\n";
-    let tied = measure(tmp.path(), "tied", &format!("{targets}{PRISM}{}", start(1.7e8)));
-    let held = measure(tmp.path(), "held", &format!("{targets}{PRISM}{}", start(45e6)));
+    let targets =
+        "[target]\nyoungs_modulus_pa = 3.5e10\ntensile_strength_pa = 1.3e7\nucs_pa = 1.6e8\n";
+    let tied = measure(
+        tmp.path(),
+        "tied",
+        &format!("{targets}{PRISM}{}", start(1.7e8)),
+    );
+    let held = measure(
+        tmp.path(),
+        "held",
+        &format!("{targets}{PRISM}{}", start(45e6)),
+    );
     let (u_tied, u_held) = (measured(&tied, "ucs_pa"), measured(&held, "ucs_pa"));
     assert!(
         u_held < 0.8 * u_tied,
