@@ -35,8 +35,7 @@ lr = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(lr)
 
 LAB = os.path.join(HERE, "..", "tests", "fixtures", "labelled")
-# Field → T [m]. Seed 16 is held out (not yet measured) but its labels may be read: this script
-# runs no measurement.
+# Field → T [m]. This script runs no measurement, so held-out fields' labels may be read.
 FIELDS = {
     "yade_T60_d8": 60.0,
     "yade_T100_d10_seed11": 100.0,
@@ -45,6 +44,9 @@ FIELDS = {
     "yade_T100_d10_seed14": 100.0,
     "yade_T100_d10_seed15": 100.0,
     "yade_T100_d10_seed16": 100.0,
+    # held out for the next measurement change: labelled twice, not measured (no row in
+    # reports/measure_vs_labels.csv, so no measurement rows here)
+    "yade_T100_d10_seed17": 100.0,
     "riedel_PSS_Tref_d7_seed1": 100.0,
     "riedel_TT_20_d7_seed1": 100.0,
 }

@@ -25,7 +25,8 @@
 //! what passes today would say nothing.
 //!
 //! Five of the Yade fields were labelled a second time, blind (`second_labeller/`): the two
-//! labellers agree within those tolerances on 1 of 10 offsets (`scripts/label_stability.py`),
+//! labellers agree within those tolerances on 1 of 10 offsets (1 of 12 with the held-out,
+//! unmeasured seed 17) (`scripts/label_stability.py`),
 //! so the tolerances are finer than the labels reproduce. Seed 16 was labelled twice before it
 //! was first measured, both methods as shipped: spectral 4 fractures at ω 22°, S 182 m;
 //! segments 11 and 9 at ω 37–39°, S 54–68 m, against 4 and 7–9 labelled at 43–49°, S 49–98 m. What is held instead is a comparison
