@@ -6,7 +6,7 @@
 #   riedel sweep sims/bodies/<body>/*.toml --seeds 1-4 --out sims/out/bodies --measure-only \
 #       --reports reports/bodies/<body> --add-to-dataset=datasets/dem_bodies.csv
 # (the committed reports/bodies: all bodies at once with --seeds 1-8, docs/bodies.md; only
-# Mars 130 km has seeds 5-8: SEEDS=5-8 riedel sweep sims/bodies/mars/mars_T130km.toml ...)
+# every box has seeds 1-4 since Earth and Mars were rerun with the calibrated materials)
 # Usage: RIEDEL=path/to/riedel SEEDS=1-4 bash scripts/bodies.sh [BODY ...]   (default: all; hours)
 set -euo pipefail
 R=${RIEDEL:-riedel}

@@ -91,7 +91,10 @@ def main():
     out = sys.argv[1]
     measured = {}
     if "--measured" in sys.argv:
-        for r in csv.DictReader(open(sys.argv[sys.argv.index("--measured") + 1])):
+        i = sys.argv.index("--measured") + 1
+        if i >= len(sys.argv):
+            sys.exit("label_stability.py: --measured needs a path (reports/measure_vs_labels.csv)")
+        for r in csv.DictReader(open(sys.argv[i])):
             if r["rule"] == "longer":
                 f = lambda k: float(r[k]) if r[k] not in ("", "None") else float("nan")
                 measured[(r["field"], float(r["offset_m"]), r["method"])] = (
@@ -145,18 +148,13 @@ def main():
         rs = [r for r in rows if r["check"] == check]
         if not rs:
             continue
-        if check in ("cut", "cut_step"):
+        if check != "second_labeller":
+            what = {"cut": "agree with the labelled longer set",
+                    "cut_step": "agree within the tolerances",
+                    "measurement_within_labellers": "within the two labellers' span (± tolerances)"}[check]
             for setting in sorted({r["setting"] for r in rs}):
                 sub = [r for r in rs if r["setting"] == setting]
-                print(f"{check} {setting}: {sum(r['passes'] for r in sub)} of {len(sub)} offsets "
-                      f"agree ({'with the labelled longer set' if check == 'cut' else 'within the tolerances'}) "
-                      f"(count {sum(r['count_ok'] for r in sub)}, ω {sum(r['omega_ok'] for r in sub)}, "
-                      f"S {sum(r['spacing_ok'] for r in sub)})")
-        elif check == "measurement_within_labellers":
-            for method in sorted({r["setting"] for r in rs}):
-                sub = [r for r in rs if r["setting"] == method]
-                print(f"{method} within the two labellers' span (± tolerances): "
-                      f"{sum(r['passes'] for r in sub)} of {len(sub)} offsets "
+                print(f"{check} {setting}: {sum(r['passes'] for r in sub)} of {len(sub)} offsets {what} "
                       f"(count {sum(r['count_ok'] for r in sub)}, ω {sum(r['omega_ok'] for r in sub)}, "
                       f"S {sum(r['spacing_ok'] for r in sub)})")
         else:
