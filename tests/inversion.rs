@@ -953,3 +953,97 @@ fn a_fit_that_did_not_converge_warns_on_every_inversion() {
     );
     assert!(law(true).warnings(lo, hi).is_empty());
 }
+
+/// Issue 24: a law fitted where its data cover a narrow ω range only (a body's DEM points) is
+/// used where its data are. A system wholly outside that range, or one the law cannot invert,
+/// comes back NotInverted with the reason; one inside, or partly inside, is inverted, with the
+/// same numbers as `invert_each` gives it; the thickness table keeps every system, in
+/// catalogue order, the skipped ones with no numbers and their reason.
+#[test]
+fn a_law_is_used_only_where_its_data_are() {
+    use riedel::inversion::{Outcome, invert_each, invert_within_data};
+    let csv = format!(
+        "{HEADER}\n\
+         inside,ganymede,Inside,riedel_spacing,uniform,5000,6000,,,uniform,33,35,,,me\n\
+         below,earth,Below,riedel_spacing,uniform,5000,6000,,,uniform,15,18,,,me\n\
+         partly,earth,Partly,riedel_spacing,uniform,5000,6000,,,uniform,28,31,,,me\n\
+         above,enceladus,Above,riedel_spacing,uniform,5000,6000,,,uniform,55,55,,,me\n"
+    );
+    let cat = Catalogue::parse(&csv, "bodies.csv").unwrap();
+    let law = |point| LawSource::Fit {
+        label: "bodies/x/body_law.json".into(),
+        point,
+        ensemble: vec![],
+        omega_range_deg: Some([30.0, 40.0]),
+        at_edge: false,
+        converged: true,
+    };
+    let opts = BandOptions::new(500, 3).unwrap();
+    let good = law(ArctanLaw::PUBLISHED);
+    let out = invert_within_data(&cat, &good, &opts);
+    let ids: Vec<&str> = out.iter().map(|o| o.system().id.as_str()).collect();
+    assert_eq!(ids, ["inside", "below", "partly", "above"]);
+    let each = invert_each(&cat, &good, &opts);
+    for (o, e) in out.iter().zip(&each) {
+        match (o, o.system().id.as_str()) {
+            (Outcome::Inverted(r), "inside" | "partly") => {
+                assert_eq!(**r, *e.as_ref().unwrap(), "same numbers as invert_each");
+            }
+            (Outcome::NotInverted { reason, law, .. }, "below" | "above") => {
+                assert_eq!(law, "bodies/x/body_law.json");
+                assert!(
+                    reason.contains("wholly outside") && reason.contains("30.0000–40.0000°"),
+                    "{reason}"
+                );
+            }
+            (o, id) => panic!("{id}: {o:?}"),
+        }
+    }
+    // Partly outside: inverted, and it warns.
+    let partly = out[2].result().unwrap();
+    assert!(partly.warnings.iter().any(|w| w.contains("extrapolated")));
+
+    // A law that cannot invert a system inside its data range says so in the same way.
+    // S/T = atan((4ω − 1.2)π) + 0.5 is ≤ 0 below ω ≈ 14.7°; with data 10–40° the `below`
+    // system (15–18°) is inverted and a system at 11–12° is not.
+    let bad = LawSource::Fit {
+        label: "bodies/x/body_law.json".into(),
+        point: ArctanLaw {
+            a: 1.0,
+            b: 4.0,
+            c: 1.2,
+            d: 0.5,
+        },
+        ensemble: vec![],
+        omega_range_deg: Some([10.0, 40.0]),
+        at_edge: false,
+        converged: true,
+    };
+    let csv =
+        format!("{HEADER}\nlow,mars,Low,riedel_spacing,uniform,5000,6000,,,uniform,11,12,,,me\n");
+    let low = Catalogue::parse(&csv, "low.csv").unwrap();
+    let o = invert_within_data(&low, &bad, &opts);
+    let Outcome::NotInverted { reason, .. } = &o[0] else {
+        panic!("{o:?}")
+    };
+    assert!(
+        reason.contains("cannot invert") && reason.contains("no positive thickness"),
+        "{reason}"
+    );
+
+    // The table: a row per system; the skipped ones keep the catalogue's fields, have empty
+    // numbers and give their reason; the inverted ones have an empty `not_inverted`.
+    let text = riedel::report::thickness::outcomes_csv(&out).unwrap();
+    let mut rd = csv::Reader::from_reader(text.as_bytes());
+    let h = rd.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let skipped = matches!(&r[col("id")], "below" | "above");
+        assert_eq!(r[col("interval_lo_m")].is_empty(), skipped, "{r:?}");
+        assert_eq!(r[col("band_p50_m")].is_empty(), skipped, "{r:?}");
+        assert_eq!(r[col("not_inverted")].is_empty(), !skipped, "{r:?}");
+        assert_eq!(&r[col("law")], "bodies/x/body_law.json");
+    }
+}

@@ -8,9 +8,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::inversion::catalogue::{PAPER_CATALOGUE_CSV, PAPER_ESTIMATES_CSV};
-use crate::inversion::{Catalogue, SystemResult};
+use crate::inversion::{Catalogue, Outcome, SystemResult};
 use crate::io::write_string_atomic;
-use crate::report::thickness::{estimates_csv, table3_csv, thickness_bands_svg, thickness_csv};
+use crate::report::thickness::{
+    estimates_csv, outcomes_csv, table3_csv, thickness_bands_svg_noting, thickness_csv,
+};
 
 /// Load a catalogue and its independent estimates. `None` for the catalogue means the paper's
 /// (with the paper's estimates unless `estimates` names another file).
@@ -42,7 +44,16 @@ pub const OUTPUT_FILES: [&str; 4] = [
 /// Write [`OUTPUT_FILES`] into `out_dir`
 /// (created if missing; each file written atomically). Returns the paths written.
 pub fn write_invert_outputs(results: &[SystemResult], out_dir: &Path) -> Result<Vec<PathBuf>> {
-    let bands = thickness_bands_svg(results)?;
+    write_invert_outputs_noting(results, &[], out_dir)
+}
+
+/// [`write_invert_outputs`] with `notes` printed under the figure's legend.
+fn write_invert_outputs_noting(
+    results: &[SystemResult],
+    notes: &[String],
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>> {
+    let bands = thickness_bands_svg_noting(results, notes)?;
     for w in &bands.warnings {
         eprintln!("warning: {w}");
     }
@@ -56,6 +67,50 @@ pub fn write_invert_outputs(results: &[SystemResult], out_dir: &Path) -> Result<
     for (name, text) in OUTPUT_FILES.iter().zip(texts) {
         let p = out_dir.join(name);
         write_string_atomic(&p, &text)?;
+        paths.push(p);
+    }
+    Ok(paths)
+}
+
+/// The outputs of a law used only where its data are ([`crate::inversion::invert_within_data`]):
+/// `thickness.csv` with a row per system (those not inverted with their reason), and, when at
+/// least one system was inverted, the other [`OUTPUT_FILES`] of those; when none was, the
+/// others are removed if an earlier run left them (a figure with no system is no figure).
+/// Returns the paths written.
+pub fn write_outcome_outputs(outcomes: &[Outcome], out_dir: &Path) -> Result<Vec<PathBuf>> {
+    let results: Vec<SystemResult> = outcomes
+        .iter()
+        .filter_map(|o| o.result().cloned())
+        .collect();
+    let mut paths = Vec::new();
+    if results.is_empty() {
+        for name in &OUTPUT_FILES[1..] {
+            let p = out_dir.join(name);
+            if p.exists() {
+                fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+            }
+        }
+    } else {
+        let skipped: Vec<String> = outcomes
+            .iter()
+            .filter(|o| o.result().is_none())
+            .map(|o| format!("{} ({})", o.system().name, o.system().body.as_str()))
+            .collect();
+        let notes: Vec<String> = (!skipped.is_empty())
+            .then(|| {
+                format!(
+                    "Not drawn: {} not inverted with this law (their ω lies outside its data, or it cannot invert them; thickness.csv says why for each): {}",
+                    skipped.len(),
+                    skipped.join(", ")
+                )
+            })
+            .into_iter()
+            .collect();
+        paths = write_invert_outputs_noting(&results, &notes, out_dir)?;
+    }
+    let p = out_dir.join(OUTPUT_FILES[0]);
+    write_string_atomic(&p, &outcomes_csv(outcomes)?)?;
+    if paths.is_empty() {
         paths.push(p);
     }
     Ok(paths)

@@ -7,14 +7,16 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::catalogue::{load_catalogue, summary_table, write_invert_outputs};
+use super::catalogue::{
+    load_catalogue, summary_table, write_invert_outputs, write_outcome_outputs,
+};
 use super::data::{default_datasets, load_all};
 use super::fitting::{fit_figure, fit_with_bootstrap, print_summary, select_form, write_fit};
 use super::{Global, with_threads};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::select::Selection;
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
-use crate::inversion::{BandOptions, LawSource, invert_each};
+use crate::inversion::{BandOptions, LawSource, Outcome, invert_each, invert_within_data};
 use crate::io::{OutputSet, write_string_atomic};
 use crate::law::PARAM_NAMES;
 use crate::report::fig7::DEFAULT_POISSON;
@@ -390,7 +392,8 @@ fn write_body_laws(
     let Some(main) = &f.selected else {
         return Ok(());
     };
-    let mut table = String::from("body,bodies,points,outside,body_law,reason\n");
+    let mut table =
+        String::from("body,bodies,points,outside,body_law,systems,systems_inverted,reason\n");
     for (body, members) in crate::report::bodies::law_groups(rows) {
         let of = |b: &str| members.iter().any(|m| m == b);
         let n = rows.iter().filter(|r| of(&r.body)).count();
@@ -424,7 +427,7 @@ fn write_body_laws(
             body_law(a, main, points, body, &members, outside, g)?
         };
         let Some(fit) = law else {
-            let _ = writeln!(table, "{body},{who},{n},{outside},none,\"{reason}\"");
+            let _ = writeln!(table, "{body},{who},{n},{outside},none,,,\"{reason}\"");
             for s in stale {
                 let p = d.join(s);
                 if p.exists() {
@@ -444,17 +447,17 @@ fn write_body_laws(
         let sub = crate::inversion::Catalogue { systems };
         let band = BandOptions::new(a.samples, a.seed)?;
         let law = LawSource::from_fit(&fit, format!("bodies/{body}/body_law.json"))?;
-        let mut results = Vec::new();
-        for r in with_threads(a.threads, || invert_each(&sub, &law, &band))? {
-            match r {
-                Ok(x) => results.push(x),
-                Err(e) => g.info(format!("{body}: {e}")),
+        let outcomes = with_threads(a.threads, || invert_within_data(&sub, &law, &band))?;
+        for o in &outcomes {
+            if let Outcome::NotInverted { system, reason, .. } = o {
+                g.info(format!("{body}: {} not inverted: {reason}", system.id));
             }
         }
-        write_invert_outputs(&results, &d)?;
+        write_outcome_outputs(&outcomes, &d)?;
+        let inverted = outcomes.iter().filter(|o| o.result().is_some()).count();
         let _ = writeln!(
             table,
-            "{body},{who},{n},{outside},{},\"{reason}\"",
+            "{body},{who},{n},{outside},{},{},{inverted},\"{reason}\"",
             format_args!(
                 "{} free: a {:.4} b {:.4} c {:.4} d {:.4}",
                 fit.free_names(),
@@ -462,17 +465,19 @@ fn write_body_laws(
                 fit.params.b,
                 fit.params.c,
                 fit.params.d
-            )
+            ),
+            outcomes.len(),
         );
         g.info(format!(
-            "bodies: {body}'s own law ({reason}); its systems inverted with it (bodies/{body}/thickness.csv)"
+            "bodies: {body}'s own law ({reason}); {inverted} of its {} systems inverted with it, the others lie outside its points' ω (bodies/{body}/thickness.csv)",
+            outcomes.len()
         ));
     }
     let catalogued: Vec<&str> = catalogue.systems.iter().map(|s| s.body.as_str()).collect();
     for body in crate::report::bodies::bodies_without_points(&catalogued, rows) {
         let _ = writeln!(
             table,
-            "{body},{body},0,0,none,\"no DEM point: its boxes made a longer set of {} fractures or more in fewer than half their realizations, or were not run (reports/bodies/table2_dem_vs_paper.csv has the runs)\"",
+            "{body},{body},0,0,none,,,\"no DEM point: its boxes made a longer set of {} fractures or more in fewer than half their realizations, or were not run (reports/bodies/table2_dem_vs_paper.csv has the runs)\"",
             crate::report::dem::MIN_SET_FRACTURES
         );
     }

@@ -417,6 +417,93 @@ pub fn invert_each(
         .collect()
 }
 
+/// What became of one system under a law used only where its data are ([`invert_within_data`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Both modes ran.
+    Inverted(Box<SystemResult>),
+    /// The law was not used on it: `reason` says why (its ω lies outside the law's data, or the
+    /// law cannot invert it there).
+    NotInverted {
+        /// The system, as catalogued.
+        system: System,
+        /// `paper` or the fit's label.
+        law: String,
+        /// Why, in a sentence.
+        reason: String,
+    },
+}
+
+impl Outcome {
+    /// The system, inverted or not.
+    pub fn system(&self) -> &System {
+        match self {
+            Outcome::Inverted(r) => &r.system,
+            Outcome::NotInverted { system, .. } => system,
+        }
+    }
+
+    /// The result, when the system was inverted.
+    pub fn result(&self) -> Option<&SystemResult> {
+        match self {
+            Outcome::Inverted(r) => Some(r),
+            Outcome::NotInverted { .. } => None,
+        }
+    }
+}
+
+/// Interval and band mode, in catalogue order and in parallel, on each system whose ω range
+/// meets the ω range of the law's data ([`FitResult::omega_range_deg`]); a system lying wholly
+/// outside it, or one the law cannot invert, comes back [`Outcome::NotInverted`] with the
+/// reason. This is the rule for a law fitted where the data cover a narrow ω range only (a
+/// body's DEM points, issue 24): beyond it the law is the main refit's shape moved by one
+/// parameter, and its thickness there is not an estimate. A system that lies partly outside is
+/// inverted, with the warning of [`LawSource::warnings`]. A law without a known data range (the
+/// published law, an old fit file) inverts every system as [`invert_each`] does. Each system's
+/// random stream is its catalogue position, as in [`invert_each`], so an inverted system gets
+/// the same numbers under either function.
+pub fn invert_within_data(
+    catalogue: &Catalogue,
+    law: &LawSource,
+    opts: &BandOptions,
+) -> Vec<Outcome> {
+    let range = match law {
+        LawSource::Fit {
+            omega_range_deg, ..
+        } => *omega_range_deg,
+        LawSource::Published => None,
+    };
+    catalogue
+        .systems
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let not = |reason: String| Outcome::NotInverted {
+                system: s.clone(),
+                law: law.label().to_string(),
+                reason,
+            };
+            let (lo, hi) = s.omega.ends();
+            let (lo, hi) = (lo.to_degrees(), hi.to_degrees());
+            if let Some(r) = range
+                && (hi < r[0] - 1e-9 || lo > r[1] + 1e-9)
+            {
+                return not(format!(
+                    "{} lies wholly outside the ω range of the data of fit `{}` ({:.4}–{:.4}°): the law is not used there",
+                    omega_text(lo, hi),
+                    law.label(),
+                    r[0],
+                    r[1]
+                ));
+            }
+            match invert_system(s, i as u32, law, opts) {
+                Ok(x) => Outcome::Inverted(Box::new(x)),
+                Err(e) => not(format!("the law cannot invert it: {e}")),
+            }
+        })
+        .collect()
+}
+
 /// Interval and band mode on every system of the catalogue, in catalogue order, in parallel.
 /// Fails on the first system (in catalogue order) that cannot be inverted.
 pub fn invert_catalogue(

@@ -19,7 +19,7 @@ use serde::Serialize;
 use super::svg::{
     Entry, Figure, Key, ellipsize, fmt_tick, legend, log_ticks, text_width_px, tick_budget, wrap,
 };
-use crate::inversion::{Body, SystemResult};
+use crate::inversion::{Body, Outcome, System, SystemResult};
 
 /// `x` rounded to `step` (a power of ten, e.g. 0.1), without binary residue such as 6205.200000000001.
 fn round_to(x: f64, step: f64) -> f64 {
@@ -43,9 +43,9 @@ pub struct ThicknessRow {
     /// Interval rule: `box` or `mean_angle`.
     pub interval_rule: String,
     /// Interval mode, lower bound \[m\].
-    pub interval_lo_m: f64,
+    pub interval_lo_m: Option<f64>,
     /// Interval mode, upper bound \[m\].
-    pub interval_hi_m: f64,
+    pub interval_hi_m: Option<f64>,
     /// The paper's range as printed.
     pub paper_printed: String,
     /// The paper's lower bound \[m\].
@@ -61,30 +61,33 @@ pub struct ThicknessRow {
     /// Which bound differs, with both numbers; empty when reproduced.
     pub discrepancy: String,
     /// Band 2.5 % quantile \[m\].
-    pub band_p2_5_m: f64,
+    pub band_p2_5_m: Option<f64>,
     /// Band 16 % quantile \[m\].
-    pub band_p16_m: f64,
+    pub band_p16_m: Option<f64>,
     /// Band median \[m\].
-    pub band_p50_m: f64,
+    pub band_p50_m: Option<f64>,
     /// Band 84 % quantile \[m\].
-    pub band_p84_m: f64,
+    pub band_p84_m: Option<f64>,
     /// Band 97.5 % quantile \[m\].
-    pub band_p97_5_m: f64,
+    pub band_p97_5_m: Option<f64>,
     /// Monte-Carlo samples.
-    pub n_samples: usize,
+    pub n_samples: Option<usize>,
     /// Draws rejected and redrawn (ω outside (0°, 90°), S ≤ 0 or f(ω) ≤ 0).
-    pub n_rejected: u64,
+    pub n_rejected: Option<u64>,
     /// Master seed of band mode.
-    pub seed: u64,
+    pub seed: Option<u64>,
     /// Independent estimates the paper compares with.
     pub n_estimates: usize,
-    /// Of those, how many overlap our 95 % band.
-    pub n_estimates_overlapping_band95: usize,
+    /// Of those, how many overlap our 95 % band (empty when not inverted).
+    pub n_estimates_overlapping_band95: Option<usize>,
     /// Section of the paper.
     pub section: String,
     /// Warnings about the law on this system (ω outside the fit's data, a fit at the edge),
     /// separated by `; `; empty when none.
     pub warnings: String,
+    /// Why the law was not used on this system ([`crate::inversion::Outcome::NotInverted`]),
+    /// its numbers then empty; empty when it was inverted.
+    pub not_inverted: String,
 }
 
 impl ThicknessRow {
@@ -106,8 +109,8 @@ impl ThicknessRow {
             measured: s.measured.as_str().to_string(),
             law: r.law.clone(),
             interval_rule: s.interval_rule.as_str().to_string(),
-            interval_lo_m: m(r.interval.lo_m),
-            interval_hi_m: m(r.interval.hi_m),
+            interval_lo_m: Some(m(r.interval.lo_m)),
+            interval_hi_m: Some(m(r.interval.hi_m)),
             paper_printed: s
                 .paper
                 .as_ref()
@@ -119,18 +122,70 @@ impl ThicknessRow {
             hi_diff_pct: rep.map(|x| round_to(100.0 * x.hi.rel_diff, 0.01)),
             reproduced: rep.map(|x| x.reproduced()),
             discrepancy: rep.map(|x| x.discrepancy()).unwrap_or_default(),
-            band_p2_5_m: m(q.p2_5),
-            band_p16_m: m(q.p16),
-            band_p50_m: m(q.p50),
-            band_p84_m: m(q.p84),
-            band_p97_5_m: m(q.p97_5),
-            n_samples: r.band.n_samples,
-            n_rejected: r.band.n_rejected,
-            seed: r.options.seed,
+            band_p2_5_m: Some(m(q.p2_5)),
+            band_p16_m: Some(m(q.p16)),
+            band_p50_m: Some(m(q.p50)),
+            band_p84_m: Some(m(q.p84)),
+            band_p97_5_m: Some(m(q.p97_5)),
+            n_samples: Some(r.band.n_samples),
+            n_rejected: Some(r.band.n_rejected),
+            seed: Some(r.options.seed),
             n_estimates: s.estimates.len(),
-            n_estimates_overlapping_band95: overlapping,
+            n_estimates_overlapping_band95: Some(overlapping),
             section: s.section.clone(),
             warnings: r.warnings.join("; "),
+            not_inverted: String::new(),
+        }
+    }
+
+    /// The row of a system the law was not used on: its catalogue fields and the paper's
+    /// range, no numbers of ours, and the reason.
+    pub fn not_inverted(s: &System, law: &str, reason: &str) -> Self {
+        ThicknessRow {
+            id: s.id.clone(),
+            body: s.body.as_str().to_string(),
+            name: s.name.clone(),
+            measured: s.measured.as_str().to_string(),
+            law: law.to_string(),
+            interval_rule: s.interval_rule.as_str().to_string(),
+            interval_lo_m: None,
+            interval_hi_m: None,
+            paper_printed: s
+                .paper
+                .as_ref()
+                .map(|p| p.printed.clone())
+                .unwrap_or_default(),
+            paper_lo_m: s.paper.as_ref().map(|p| p.lo_m),
+            paper_hi_m: s.paper.as_ref().map(|p| p.hi_m),
+            lo_diff_pct: None,
+            hi_diff_pct: None,
+            reproduced: None,
+            discrepancy: String::new(),
+            band_p2_5_m: None,
+            band_p16_m: None,
+            band_p50_m: None,
+            band_p84_m: None,
+            band_p97_5_m: None,
+            n_samples: None,
+            n_rejected: None,
+            seed: None,
+            n_estimates: s.estimates.len(),
+            n_estimates_overlapping_band95: None,
+            section: s.section.clone(),
+            warnings: String::new(),
+            not_inverted: reason.to_string(),
+        }
+    }
+
+    /// The row of one outcome ([`ThicknessRow::new`] or [`ThicknessRow::not_inverted`]).
+    pub fn of(o: &Outcome) -> Self {
+        match o {
+            Outcome::Inverted(r) => ThicknessRow::new(r),
+            Outcome::NotInverted {
+                system,
+                law,
+                reason,
+            } => ThicknessRow::not_inverted(system, law, reason),
         }
     }
 }
@@ -149,7 +204,7 @@ fn to_csv<T: Serialize>(rows: &[T], header: &[&str]) -> Result<String> {
     String::from_utf8(crate::numbers::tidy_csv(&bytes)).context("CSV is not UTF-8")
 }
 
-const THICKNESS_HEADER: [&str; 27] = [
+const THICKNESS_HEADER: [&str; 28] = [
     "id",
     "body",
     "name",
@@ -177,11 +232,20 @@ const THICKNESS_HEADER: [&str; 27] = [
     "n_estimates_overlapping_band95",
     "section",
     "warnings",
+    "not_inverted",
 ];
 
 /// `reports/thickness.csv` as text (columns of [`ThicknessRow`]).
 pub fn thickness_csv(results: &[SystemResult]) -> Result<String> {
     let rows: Vec<ThicknessRow> = results.iter().map(ThicknessRow::new).collect();
+    to_csv(&rows, &THICKNESS_HEADER)
+}
+
+/// `thickness.csv` of a law used only where its data are ([`crate::inversion::invert_within_data`]):
+/// one row per system in catalogue order, a system not inverted with its reason in
+/// `not_inverted` and no numbers.
+pub fn outcomes_csv(outcomes: &[Outcome]) -> Result<String> {
+    let rows: Vec<ThicknessRow> = outcomes.iter().map(ThicknessRow::of).collect();
     to_csv(&rows, &THICKNESS_HEADER)
 }
 
@@ -581,7 +645,9 @@ impl Scale {
 
 /// The chart's caption: the law, and whether a system's fit is at the edge.
 fn caption(results: &[SystemResult]) -> String {
-    let law = results.first().map(|r| r.law.as_str()).unwrap_or("paper");
+    let Some(law) = results.first().map(|r| r.law.as_str()) else {
+        return "Thickness T = S / f(ω): no system inverted".to_string();
+    };
     let edge = results
         .iter()
         .any(|r| r.warnings.iter().any(|w| w.contains("at the edge")));
@@ -717,6 +783,12 @@ impl Drawn {
 /// is drawn. An axis wider than [`MAX_DECADES`] is bounded, the values beyond it cut at its
 /// edge, and a warning says so (in the figure too).
 pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<Figure> {
+    thickness_bands_svg_noting(results, &[])
+}
+
+/// [`thickness_bands_svg`] with `notes` printed under the legend (after the axis's warnings),
+/// e.g. which systems the law was not used on; they are not returned as warnings.
+pub fn thickness_bands_svg_noting(results: &[SystemResult], notes: &[String]) -> Result<Figure> {
     let lay = layout(results);
     let Axis {
         lo: x_lo,
@@ -731,6 +803,7 @@ pub fn thickness_bands_svg(results: &[SystemResult]) -> Result<Figure> {
     let entries = Drawn::of(results, scale, px_per_decade).entries(!results.is_empty());
     let notes: Vec<String> = warnings
         .iter()
+        .chain(notes)
         .flat_map(|w| wrap(w, WIDTH as f64 - 80.0, 12.0 / 1.24))
         .collect();
     let legend_h = 12 + 21 * entries.len().div_ceil(2) as u32 + 16 * notes.len() as u32 + 8;
