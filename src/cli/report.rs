@@ -16,7 +16,9 @@ use super::{Global, with_threads};
 use crate::dataset::{EchelonSet, Mode, records_to_csv};
 use crate::fit::select::Selection;
 use crate::fit::{BootstrapOptions, FitOptions, FitResult};
-use crate::inversion::{BandOptions, LawSource, Outcome, invert_each, invert_within_data};
+use crate::inversion::{
+    BandOptions, LawSource, Outcome, SystemResult, invert_each, invert_within_data,
+};
 use crate::io::{OutputSet, write_string_atomic};
 use crate::law::PARAM_NAMES;
 use crate::report::fig7::DEFAULT_POISSON;
@@ -313,28 +315,56 @@ fn run_in(mut a: ReportArgs, p: &Paths, g: Global) -> Result<()> {
         print_summary(s, g)?;
     }
     write_fit_outputs(&fits, &set, p)?;
-    write_body_law_test(&a, &fits, &set, reports, g)?;
+    let evidence = write_body_law_test(&a, &fits, &set, reports, g)?;
     write_string_atomic(&reports.join("notes.md"), &notes(&set, &fits))?;
     g.info(format!(
         "wrote the fit tables, notes.md and fig8_fit.svg under {}, the fits under {}",
         reports.display(),
         p.fits.display()
     ));
-    invert_catalogue_both(&a, &fits, reports, g)
+    let inverted = invert_catalogue_both(&a, &fits, reports, g)?;
+    if let Some(e) = evidence {
+        let rows = crate::report::bodies::systems_evidence(
+            &e.catalogue,
+            &inverted[0],
+            inverted.get(1).map(|v| v.as_slice()),
+            &e.rows,
+            &e.laws,
+            &e.self_consistent,
+        );
+        write_string_atomic(
+            &reports.join("bodies").join("systems.csv"),
+            &String::from_utf8(crate::sim::csv_table_bytes(rows.iter())?)?,
+        )?;
+        g.info(format!(
+            "bodies: every line of evidence on {} system(s) side by side (bodies/systems.csv)",
+            rows.len()
+        ));
+    }
+    Ok(())
+}
+
+/// What the bodies' part of the report found, for `bodies/systems.csv`.
+struct BodyEvidence {
+    catalogue: crate::inversion::Catalogue,
+    rows: Vec<crate::report::bodies::LawTestRow>,
+    laws: Vec<crate::report::bodies::AppliedLaw>,
+    self_consistent: Vec<crate::inversion::self_consistent::SelfConsistent>,
 }
 
 /// The bodies' DEM points (when `datasets/dem_bodies.csv` exists) against the refit's
-/// prediction band: `bodies/law_test.csv` and `bodies/bodies_pi.svg` (issue 24).
+/// prediction band: `bodies/law_test.csv` and `bodies/bodies_pi.svg` (issue 24), the body
+/// laws and the self-consistent thicknesses; `None` without `datasets/dem_bodies.csv`.
 fn write_body_law_test(
     a: &ReportArgs,
     f: &Fits,
     set: &EchelonSet,
     reports: &Path,
     g: Global,
-) -> Result<()> {
+) -> Result<Option<BodyEvidence>> {
     let path = a.root.join(super::data::BODIES);
     if !path.exists() {
-        return Ok(());
+        return Ok(None);
     }
     let points = load_all(std::slice::from_ref(&path))?;
     let rows = crate::report::bodies::law_test(&points.records, f.selected.as_ref());
@@ -364,8 +394,14 @@ fn write_body_law_test(
     write_body_fig8(&points.records, f, set, &dir)?;
     let catalogue = a.root.join("datasets/catalogue.csv");
     let catalogue = load_catalogue(Some(catalogue.as_path()).filter(|p| p.exists()), None)?;
-    write_body_laws(a, f, &catalogue, &points.records, &rows, &dir, g)?;
-    write_self_consistent(&catalogue, &points.records, &dir, g)
+    let laws = write_body_laws(a, f, &catalogue, &points.records, &rows, &dir, g)?;
+    let self_consistent = write_self_consistent(&catalogue, &points.records, &dir, g)?;
+    Ok(Some(BodyEvidence {
+        catalogue,
+        rows,
+        laws,
+        self_consistent,
+    }))
 }
 
 /// The fewest DEM points (thicknesses) a body law is fitted to [-]: one free parameter and a
@@ -388,9 +424,10 @@ fn write_body_laws(
     rows: &[crate::report::bodies::LawTestRow],
     dir: &Path,
     g: Global,
-) -> Result<()> {
+) -> Result<Vec<crate::report::bodies::AppliedLaw>> {
+    let mut applied = Vec::new();
     let Some(main) = &f.selected else {
-        return Ok(());
+        return Ok(applied);
     };
     let mut table =
         String::from("body,bodies,points,outside,body_law,systems,systems_inverted,reason\n");
@@ -428,6 +465,13 @@ fn write_body_laws(
         };
         let Some(fit) = law else {
             let _ = writeln!(table, "{body},{who},{n},{outside},none,,,\"{reason}\"");
+            applied.push(crate::report::bodies::AppliedLaw {
+                name: body.to_string(),
+                members: members.clone(),
+                label: None,
+                reason: reason.clone(),
+                outcomes: Vec::new(),
+            });
             for s in stale {
                 let p = d.join(s);
                 if p.exists() {
@@ -472,6 +516,13 @@ fn write_body_laws(
             "bodies: {body}'s own law ({reason}); {inverted} of its {} systems inverted with it, the others lie outside its points' ω (bodies/{body}/thickness.csv)",
             outcomes.len()
         ));
+        applied.push(crate::report::bodies::AppliedLaw {
+            name: body.to_string(),
+            members: members.clone(),
+            label: Some(format!("bodies/{body}/body_law.json")),
+            reason,
+            outcomes,
+        });
     }
     let catalogued: Vec<&str> = catalogue.systems.iter().map(|s| s.body.as_str()).collect();
     for body in crate::report::bodies::bodies_without_points(&catalogued, rows) {
@@ -482,7 +533,7 @@ fn write_body_laws(
         );
     }
     write_string_atomic(&dir.join("body_laws.csv"), &table)?;
-    Ok(())
+    Ok(applied)
 }
 
 /// The main refit's form fitted on one body's DEM points with the report's bootstrap; `None`
@@ -586,7 +637,7 @@ fn write_self_consistent(
     points: &[crate::dataset::Record],
     dir: &Path,
     g: Global,
-) -> Result<()> {
+) -> Result<Vec<crate::inversion::self_consistent::SelfConsistent>> {
     let curves = crate::report::bodies::body_curves(points);
     let rows: Vec<_> = catalogue
         .systems
@@ -601,7 +652,7 @@ fn write_self_consistent(
         if path.exists() {
             std::fs::remove_file(&path)?;
         }
-        return Ok(());
+        return Ok(rows);
     }
     write_string_atomic(
         &path,
@@ -611,7 +662,7 @@ fn write_self_consistent(
         "bodies: self-consistent thickness of {} system(s) from their bodies' DEM points (bodies/self_consistent.csv)",
         rows.len()
     ));
-    Ok(())
+    Ok(rows)
 }
 
 /// `fits/default.json` (the selected fit), the fit tables and Figure 8-b.
@@ -697,8 +748,13 @@ fn write_fit_outputs(f: &Fits, set: &EchelonSet, p: &Paths) -> Result<()> {
 
 /// Thickness inversion of the catalogue: with the published law (reproduces the paper's
 /// numbers) into reports/, and with the selected refit and its bootstrap ensemble into
-/// reports/refit/ (only when a refit passes the rule).
-fn invert_catalogue_both(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) -> Result<()> {
+/// reports/refit/ (only when a refit passes the rule). Returns the results, the published law's first.
+fn invert_catalogue_both(
+    a: &ReportArgs,
+    f: &Fits,
+    reports: &Path,
+    g: Global,
+) -> Result<Vec<Vec<SystemResult>>> {
     let opt_file = |rel: &str| Some(a.root.join(rel)).filter(|p| p.exists());
     let catalogue = load_catalogue(
         opt_file("datasets/catalogue.csv").as_deref(),
@@ -712,6 +768,7 @@ fn invert_catalogue_both(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) ->
             reports.join("refit"),
         ));
     }
+    let mut all = Vec::new();
     for (law, dir) in laws {
         // The published law must invert every system; a refit may not (it can go negative at
         // small ω): those systems are listed in refit/not_inverted.csv, the others inverted.
@@ -748,8 +805,9 @@ fn invert_catalogue_both(a: &ReportArgs, f: &Fits, reports: &Path, g: Global) ->
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
+        all.push(results);
     }
-    Ok(())
+    Ok(all)
 }
 
 /// One fit's paragraph in the notes.

@@ -369,6 +369,186 @@ pub fn bodies_without_points(catalogued: &[&str], rows: &[LawTestRow]) -> Vec<St
     v
 }
 
+/// A law the report fitted on DEM points of one body, or of a material several bodies share,
+/// and what it did on their systems ([`crate::inversion::invert_within_data`]).
+#[derive(Debug, Clone)]
+pub struct AppliedLaw {
+    /// The body or material (`bodies/<name>/`).
+    pub name: String,
+    /// The bodies whose points it was fitted on.
+    pub members: Vec<String>,
+    /// Its file (`bodies/<name>/body_law.json`); `None`: no law (then `reason` says why).
+    pub label: Option<String>,
+    /// Why it was fitted, or not.
+    pub reason: String,
+    /// Its systems' outcomes (empty without a law).
+    pub outcomes: Vec<crate::inversion::Outcome>,
+}
+
+impl AppliedLaw {
+    /// A material's law (pooled over several bodies), not one body's.
+    pub fn is_pooled(&self) -> bool {
+        self.members.len() != 1 || self.members[0] != self.name
+    }
+}
+
+/// One row of `reports/bodies/systems.csv`: every line of evidence the report has on the
+/// thickness of one catalogued system whose body has DEM points. Lengths \[m\], angles \[deg\].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SystemEvidence {
+    /// System id.
+    pub id: String,
+    /// Its body.
+    pub body: String,
+    /// Observed ω range \[deg\].
+    pub omega_lo_deg: f64,
+    /// Observed ω range \[deg\].
+    pub omega_hi_deg: f64,
+    /// The paper's printed thickness.
+    pub paper_printed: String,
+    /// Interval mode with the published law \[m\].
+    pub published_lo_m: Option<f64>,
+    /// Interval mode with the published law \[m\].
+    pub published_hi_m: Option<f64>,
+    /// Interval mode with the main refit (empty: no refit, or it cannot invert it) \[m\].
+    pub refit_lo_m: Option<f64>,
+    /// Interval mode with the main refit \[m\].
+    pub refit_hi_m: Option<f64>,
+    /// The main refit's 95 % band, lower end \[m\].
+    pub refit_band_p2_5_m: Option<f64>,
+    /// The main refit's 95 % band, upper end \[m\].
+    pub refit_band_p97_5_m: Option<f64>,
+    /// The body's DEM points \[-\].
+    pub dem_points: usize,
+    /// Of those, outside the refit's band beyond their scatter \[-\].
+    pub dem_points_outside: usize,
+    /// The lowest ω̄ of the body's points \[deg\].
+    pub dem_omega_lo_deg: f64,
+    /// The highest ω̄ of the body's points \[deg\].
+    pub dem_omega_hi_deg: f64,
+    /// The body's own law (`bodies/<body>/body_law.json`), or `none`.
+    pub body_law: String,
+    /// Interval mode with it \[m\].
+    pub body_law_lo_m: Option<f64>,
+    /// Interval mode with it \[m\].
+    pub body_law_hi_m: Option<f64>,
+    /// Why there is no body law, or why it was not used on this system; empty when it was.
+    pub body_law_note: String,
+    /// The law of the body's material pooled over bodies (`bodies/<material>/body_law.json`),
+    /// or `none`.
+    pub material_law: String,
+    /// Interval mode with it \[m\].
+    pub material_law_lo_m: Option<f64>,
+    /// Interval mode with it \[m\].
+    pub material_law_hi_m: Option<f64>,
+    /// Why there is none, or why it was not used on this system; empty when it was.
+    pub material_law_note: String,
+    /// Self-consistent thickness, the interval \[m\] (`self_consistent.csv`).
+    pub self_consistent_lo_m: Option<f64>,
+    /// Self-consistent thickness, upper end \[m\].
+    pub self_consistent_hi_m: Option<f64>,
+    /// Its verdict in words.
+    pub self_consistent_verdict: String,
+}
+
+/// `reports/bodies/systems.csv`: for each catalogued system whose body has DEM points (in
+/// catalogue order), the paper's printed thickness, the published law's and the main refit's
+/// intervals, the body's points against the refit's band, the body law's and the pooled
+/// material law's intervals (or why not), and the self-consistent thickness, side by side.
+/// `published` and `refit` are inversions of the same catalogue (matched by id).
+pub fn systems_evidence(
+    catalogue: &crate::inversion::Catalogue,
+    published: &[crate::inversion::SystemResult],
+    refit: Option<&[crate::inversion::SystemResult]>,
+    rows: &[LawTestRow],
+    laws: &[AppliedLaw],
+    self_consistent: &[crate::inversion::self_consistent::SelfConsistent],
+) -> Vec<SystemEvidence> {
+    let m = |x: f64| (x * 10.0).round() / 10.0;
+    let find = |rs: &[crate::inversion::SystemResult], id: &str| {
+        rs.iter().find(|r| r.system.id == id).map(|r| r.clone())
+    };
+    let law_of =
+        |s: &crate::inversion::System, pooled: bool| -> (String, Option<[f64; 2]>, String) {
+            let body = s.body.as_str();
+            let Some(l) = laws
+                .iter()
+                .find(|l| l.is_pooled() == pooled && l.members.iter().any(|b| b == body))
+            else {
+                let why = if pooled {
+                    "no other body's boxes share this material"
+                } else {
+                    "no body law"
+                };
+                return ("none".into(), None, why.into());
+            };
+            let Some(label) = &l.label else {
+                return ("none".into(), None, l.reason.clone());
+            };
+            match l.outcomes.iter().find(|o| o.system().id == s.id) {
+                Some(crate::inversion::Outcome::Inverted(r)) => (
+                    label.clone(),
+                    Some([m(r.interval.lo_m), m(r.interval.hi_m)]),
+                    String::new(),
+                ),
+                Some(crate::inversion::Outcome::NotInverted { reason, .. }) => {
+                    (label.clone(), None, reason.clone())
+                }
+                None => (label.clone(), None, "not among the law's systems".into()),
+            }
+        };
+    catalogue
+        .systems
+        .iter()
+        .filter_map(|s| {
+            let body = s.body.as_str();
+            let pts: Vec<&LawTestRow> = rows.iter().filter(|r| r.body == body).collect();
+            if pts.is_empty() {
+                return None;
+            }
+            let (lo, hi) = s.omega.ends();
+            let p = find(published, &s.id);
+            let r = refit.and_then(|rs| find(rs, &s.id));
+            let (body_law, bl, body_law_note) = law_of(s, false);
+            let (material_law, ml, material_law_note) = law_of(s, true);
+            let sc = self_consistent.iter().find(|c| c.id == s.id);
+            let om = |f: fn(f64, f64) -> f64, init| pts.iter().map(|x| x.omega_deg).fold(init, f);
+            Some(SystemEvidence {
+                id: s.id.clone(),
+                body: body.to_string(),
+                omega_lo_deg: lo.to_degrees(),
+                omega_hi_deg: hi.to_degrees(),
+                paper_printed: s
+                    .paper
+                    .as_ref()
+                    .map(|p| p.printed.clone())
+                    .unwrap_or_default(),
+                published_lo_m: p.as_ref().map(|x| m(x.interval.lo_m)),
+                published_hi_m: p.as_ref().map(|x| m(x.interval.hi_m)),
+                refit_lo_m: r.as_ref().map(|x| m(x.interval.lo_m)),
+                refit_hi_m: r.as_ref().map(|x| m(x.interval.hi_m)),
+                refit_band_p2_5_m: r.as_ref().map(|x| m(x.band.quantiles.p2_5)),
+                refit_band_p97_5_m: r.as_ref().map(|x| m(x.band.quantiles.p97_5)),
+                dem_points: pts.len(),
+                dem_points_outside: pts.iter().filter(|x| x.verdict == "outside").count(),
+                dem_omega_lo_deg: om(f64::min, f64::INFINITY),
+                dem_omega_hi_deg: om(f64::max, f64::NEG_INFINITY),
+                body_law,
+                body_law_lo_m: bl.map(|v| v[0]),
+                body_law_hi_m: bl.map(|v| v[1]),
+                body_law_note,
+                material_law,
+                material_law_lo_m: ml.map(|v| v[0]),
+                material_law_hi_m: ml.map(|v| v[1]),
+                material_law_note,
+                self_consistent_lo_m: sc.and_then(|c| c.t_lo_m),
+                self_consistent_hi_m: sc.and_then(|c| c.t_hi_m),
+                self_consistent_verdict: sc.map(|c| c.verdict.clone()).unwrap_or_default(),
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
