@@ -184,3 +184,48 @@ pub fn result_json(r: &SystemResult) -> serde_json::Value {
         "warnings": r.warnings,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inversion::{BandOptions, LawSource, invert_system};
+
+    /// A law that inverts none of its systems leaves thickness.csv with a row and a reason for
+    /// each and no figure or side tables, removing those an earlier run left; one that inverts
+    /// some writes all four, the skipped ones named under the figure.
+    #[test]
+    fn outcome_outputs_keep_every_system_and_drop_an_empty_figure() {
+        let cat = Catalogue::paper();
+        let skip = |i: usize| Outcome::NotInverted {
+            system: cat.systems[i].clone(),
+            law: "bodies/x/body_law.json".into(),
+            reason: "because".into(),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        for name in OUTPUT_FILES {
+            fs::write(dir.path().join(name), "stale").unwrap();
+        }
+        let written = write_outcome_outputs(&[skip(0), skip(1)], dir.path()).unwrap();
+        assert_eq!(written, [dir.path().join("thickness.csv")]);
+        for name in &OUTPUT_FILES[1..] {
+            assert!(!dir.path().join(name).exists(), "{name} left behind");
+        }
+        let text = fs::read_to_string(dir.path().join("thickness.csv")).unwrap();
+        assert_eq!(text.lines().count(), 3, "{text}");
+        assert!(
+            text.lines().skip(1).all(|l| l.ends_with(",because")),
+            "{text}"
+        );
+
+        let opts = BandOptions::new(200, 1).unwrap();
+        let one = invert_system(&cat.systems[2], 2, &LawSource::Published, &opts).unwrap();
+        let mixed = [Outcome::Inverted(Box::new(one)), skip(0)];
+        assert_eq!(write_outcome_outputs(&mixed, dir.path()).unwrap().len(), 4);
+        let svg = fs::read_to_string(dir.path().join("thickness_bands.svg")).unwrap();
+        assert!(
+            svg.contains("Not drawn: 1 not inverted"),
+            "no note in the figure"
+        );
+        assert!(svg.contains(&cat.systems[0].name));
+    }
+}

@@ -771,25 +771,37 @@ fn invert_catalogue_both(
     let mut all = Vec::new();
     for (law, dir) in laws {
         // The published law must invert every system; a refit may not (it can go negative at
-        // small ω): those systems are listed in refit/not_inverted.csv, the others inverted.
+        // small ω): those systems are listed in refit/not_inverted.csv and get a row with the
+        // reason in refit/thickness.csv, the others inverted.
         let each = with_threads(a.threads, || invert_each(&catalogue, &law, &band))?;
         let mut results = Vec::new();
+        let mut outcomes = Vec::new();
         let mut failed = String::from("system_id,reason\n");
         for (sys, r) in catalogue.systems.iter().zip(each) {
             match r {
-                Ok(x) => results.push(x),
+                Ok(x) => {
+                    results.push(x.clone());
+                    outcomes.push(Outcome::Inverted(Box::new(x)));
+                }
                 Err(e) if !matches!(law, LawSource::Published) => {
                     g.info(format!("refit: {e}"));
                     let reason = e.to_string().replace('"', "'");
                     let _ = writeln!(failed, "{},\"{reason}\"", sys.id);
+                    outcomes.push(Outcome::NotInverted {
+                        system: sys.clone(),
+                        law: law.label().to_string(),
+                        reason: format!("the law cannot invert it: {e}"),
+                    });
                 }
                 Err(e) => return Err(e.into()),
             }
         }
-        if !matches!(law, LawSource::Published) {
+        let paths = if matches!(law, LawSource::Published) {
+            write_invert_outputs(&results, &dir)?
+        } else {
             write_string_atomic(&dir.join("not_inverted.csv"), &failed)?;
-        }
-        let paths = write_invert_outputs(&results, &dir)?;
+            write_outcome_outputs(&outcomes, &dir)?
+        };
         if !g.quiet {
             crate::outln!(
                 "thickness with law `{}`:\n{}",
