@@ -1002,6 +1002,19 @@ fn a_law_is_used_only_where_its_data_are() {
     // Partly outside: inverted, and it warns.
     let partly = out[2].result().unwrap();
     assert!(partly.warnings.iter().any(|w| w.contains("extrapolated")));
+    // A law with no data range of its own (the published law, an old fit file) inverts all.
+    let no_range = LawSource::Fit {
+        label: "fits/old.json".into(),
+        point: ArctanLaw::PUBLISHED,
+        ensemble: vec![],
+        omega_range_deg: None,
+        at_edge: false,
+        converged: true,
+    };
+    for l in [&LawSource::Published, &no_range] {
+        let all = invert_within_data(&cat, l, &opts);
+        assert!(all.iter().all(|o| o.result().is_some()), "{all:?}");
+    }
 
     // A law that cannot invert a system inside its data range says so in the same way.
     // S/T = atan((4ω − 1.2)π) + 0.5 is ≤ 0 below ω ≈ 14.7°; with data 10–40° the `below`
