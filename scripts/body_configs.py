@@ -38,6 +38,11 @@ bodies = tomllib.load(open("sims/bodies/bodies.toml", "rb"))
 mats = {m["name"]: m for m in bodies["material"]}
 base = open("sims/table2/PSS_Tref.toml").read()
 packing = base[base.index("[packing.shear_box]"):base.index("[time]")].strip()
+boxes = [f"{b['name']}_T{t:g}km" for b in bodies["body"] for t in b["thickness_km"]]
+unknown = [n for n in only if n not in boxes]
+if unknown:
+    sys.exit(f"--only: no box named {', '.join(unknown)} in sims/bodies/bodies.toml "
+             f"(the boxes: {', '.join(boxes)})")
 for b in bodies["body"]:
     m = mats[b["material"]]
     calib = m.get("calibration", m["name"])
@@ -107,3 +112,4 @@ model_youngs_modulus_pa = {q['youngs_modulus_pa']:.6e}
         path = os.path.join(args.out, b["name"], name + ".toml")
         open(path, "w").write(text)
         print(f"{path}: Π_t {pi_t:.4g}, offsets × {f:.4f}, {drive}")
+

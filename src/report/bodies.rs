@@ -465,9 +465,12 @@ pub fn systems_evidence(
     self_consistent: &[crate::inversion::self_consistent::SelfConsistent],
 ) -> Vec<SystemEvidence> {
     let m = |x: f64| (x * 10.0).round() / 10.0;
-    let find = |rs: &[crate::inversion::SystemResult], id: &str| {
-        rs.iter().find(|r| r.system.id == id).map(|r| r.clone())
-    };
+    fn find<'a>(
+        rs: &'a [crate::inversion::SystemResult],
+        id: &str,
+    ) -> Option<&'a crate::inversion::SystemResult> {
+        rs.iter().find(|r| r.system.id == id)
+    }
     let law_of =
         |s: &crate::inversion::System, pooled: bool| -> (String, Option<[f64; 2]>, String) {
             let body = s.body.as_str();

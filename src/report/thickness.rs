@@ -91,11 +91,12 @@ pub struct ThicknessRow {
 }
 
 impl ThicknessRow {
-    /// The row for one result.
+    /// The row for one result: [`ThicknessRow::not_inverted`]'s catalogue fields with our
+    /// numbers filled in.
     pub fn new(r: &SystemResult) -> Self {
         let s = &r.system;
         let q = r.band.quantiles;
-        let m = |x: f64| round_to(x, 0.1);
+        let m = |x: f64| Some(round_to(x, 0.1));
         let overlapping = s
             .estimates
             .iter()
@@ -103,38 +104,23 @@ impl ThicknessRow {
             .count();
         let rep = r.reproduction.as_ref();
         ThicknessRow {
-            id: s.id.clone(),
-            body: s.body.as_str().to_string(),
-            name: s.name.clone(),
-            measured: s.measured.as_str().to_string(),
-            law: r.law.clone(),
-            interval_rule: s.interval_rule.as_str().to_string(),
-            interval_lo_m: Some(m(r.interval.lo_m)),
-            interval_hi_m: Some(m(r.interval.hi_m)),
-            paper_printed: s
-                .paper
-                .as_ref()
-                .map(|p| p.printed.clone())
-                .unwrap_or_default(),
-            paper_lo_m: s.paper.as_ref().map(|p| p.lo_m),
-            paper_hi_m: s.paper.as_ref().map(|p| p.hi_m),
+            interval_lo_m: m(r.interval.lo_m),
+            interval_hi_m: m(r.interval.hi_m),
             lo_diff_pct: rep.map(|x| round_to(100.0 * x.lo.rel_diff, 0.01)),
             hi_diff_pct: rep.map(|x| round_to(100.0 * x.hi.rel_diff, 0.01)),
             reproduced: rep.map(|x| x.reproduced()),
             discrepancy: rep.map(|x| x.discrepancy()).unwrap_or_default(),
-            band_p2_5_m: Some(m(q.p2_5)),
-            band_p16_m: Some(m(q.p16)),
-            band_p50_m: Some(m(q.p50)),
-            band_p84_m: Some(m(q.p84)),
-            band_p97_5_m: Some(m(q.p97_5)),
+            band_p2_5_m: m(q.p2_5),
+            band_p16_m: m(q.p16),
+            band_p50_m: m(q.p50),
+            band_p84_m: m(q.p84),
+            band_p97_5_m: m(q.p97_5),
             n_samples: Some(r.band.n_samples),
             n_rejected: Some(r.band.n_rejected),
             seed: Some(r.options.seed),
-            n_estimates: s.estimates.len(),
             n_estimates_overlapping_band95: Some(overlapping),
-            section: s.section.clone(),
             warnings: r.warnings.join("; "),
-            not_inverted: String::new(),
+            ..ThicknessRow::not_inverted(s, &r.law, "")
         }
     }
 
